@@ -1,0 +1,154 @@
+//! The world's settings (SPEC sections 3, 4 and 6), each an enum with its SPEC name.
+
+use std::fmt;
+use std::str::FromStr;
+
+/// Generates `name()`, `ALL`, `Display` and `FromStr` for a settings enum from its SPEC names.
+macro_rules! named_enum {
+    ($ty:ident, $what:literal, { $($variant:ident => $name:literal),+ $(,)? }) => {
+        impl $ty {
+            /// Every value, in declaration order.
+            pub const ALL: &'static [$ty] = &[$($ty::$variant),+];
+
+            /// The SPEC name of this value, as used in configs, scenarios and traces.
+            pub const fn name(self) -> &'static str {
+                match self { $($ty::$variant => $name),+ }
+            }
+        }
+
+        impl fmt::Display for $ty {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+
+        impl FromStr for $ty {
+            type Err = UnknownValue;
+
+            fn from_str(s: &str) -> Result<Self, UnknownValue> {
+                match s {
+                    $($name => Ok($ty::$variant),)+
+                    _ => Err(UnknownValue {
+                        what: $what,
+                        value: s.to_string(),
+                        expected: &[$($name),+],
+                    }),
+                }
+            }
+        }
+    };
+}
+
+/// A setting's value that is not one of its names.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown {what} `{value}` (expected one of: {})", expected.join(", "))]
+pub struct UnknownValue {
+    /// Which setting.
+    pub what: &'static str,
+    /// The value given.
+    pub value: String,
+    /// The accepted names.
+    pub expected: &'static [&'static str],
+}
+
+/// How modules may move (SPEC section 4).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum MotionModel {
+    /// The paper's "dots": Moore (8-neighbour) connectivity; any move that keeps
+    /// the robot connected and the mover attached.
+    #[default]
+    Free,
+    /// Sliding squares: edge (4-neighbour) connectivity; straight moves need a
+    /// substrate, diagonal moves pivot around one module's corner.
+    Sliding,
+}
+named_enum!(MotionModel, "motion model", { Free => "free", Sliding => "sliding" });
+
+/// How a module encodes its 8 neighbour cells (SPEC section 3).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum ObservationMode {
+    /// One bit a cell: occupied (module, obstacle or ground) or empty; 256 observations.
+    #[default]
+    Binary,
+    /// Three codes a cell: empty, module, obstacle-or-ground; 6561 observations.
+    Ternary,
+}
+named_enum!(ObservationMode, "observation mode", { Binary => "binary", Ternary => "ternary" });
+
+impl ObservationMode {
+    /// The SPEC default: binary where the world has no obstacles, ternary where it has.
+    pub const fn default_for(has_obstacles: bool) -> ObservationMode {
+        if has_obstacles { ObservationMode::Ternary } else { ObservationMode::Binary }
+    }
+
+    /// The number of distinct observations (256 or 6561).
+    pub const fn size(self) -> usize {
+        match self {
+            ObservationMode::Binary => 256,
+            ObservationMode::Ternary => 6561,
+        }
+    }
+}
+
+/// Whether modules feel the ground (SPEC section 3).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum GroundMode {
+    /// Ground reads like an obstacle.
+    #[default]
+    Solid,
+    /// Ground reads as empty (it is still solid for motion and gravity).
+    Hidden,
+}
+named_enum!(GroundMode, "ground mode", { Solid => "solid", Hidden => "hidden" });
+
+/// The order in which modules act within a turn (SPEC section 6).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum ModuleOrder {
+    /// A fresh uniformly random order every turn.
+    #[default]
+    Random,
+    /// By module id, every turn.
+    Fixed,
+    /// One random order per episode.
+    PerEpisode,
+}
+named_enum!(ModuleOrder, "module order", { Random => "random", Fixed => "fixed", PerEpisode => "per-episode" });
+
+/// The SPEC default episode length `T`.
+pub const DEFAULT_TURNS: u32 = 50;
+
+/// Every setting of the world, passed explicitly (no hidden global state).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct WorldConfig {
+    /// The motion model.
+    pub motion: MotionModel,
+    /// The observation encoding.
+    pub observation: ObservationMode,
+    /// Whether the ground is felt.
+    pub ground: GroundMode,
+    /// The module order within a turn.
+    pub order: ModuleOrder,
+    /// Turns per episode, `T`.
+    pub turns: u32,
+}
+
+impl Default for WorldConfig {
+    fn default() -> WorldConfig {
+        WorldConfig {
+            motion: MotionModel::Free,
+            observation: ObservationMode::Binary,
+            ground: GroundMode::Solid,
+            order: ModuleOrder::Random,
+            turns: DEFAULT_TURNS,
+        }
+    }
+}

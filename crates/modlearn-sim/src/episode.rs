@@ -1,0 +1,256 @@
+//! Episodes: turns of module actions chosen by a [`Controller`], watched by an
+//! [`Observer`] (such as a [`crate::TraceWriter`]).
+
+use crate::config::ModuleOrder;
+use crate::geometry::{Action, ActionSet, Pos};
+use crate::random::{SimRng, below};
+use crate::world::{ModuleId, MoveOutcome, Observation, World};
+
+/// What a controller sees when it is asked for a module's action.
+pub struct Decision<'a> {
+    world: &'a mut World,
+    module: ModuleId,
+    observation: Observation,
+    turn: u32,
+}
+
+impl Decision<'_> {
+    /// The acting module.
+    #[inline]
+    pub fn module(&self) -> ModuleId {
+        self.module
+    }
+
+    /// Its observation, taken just before it acts.
+    #[inline]
+    pub fn observation(&self) -> Observation {
+        self.observation
+    }
+
+    /// The turn, from 0.
+    #[inline]
+    pub fn turn(&self) -> u32 {
+        self.turn
+    }
+
+    /// The module's cell (for learners whose reward is the module's own motion).
+    #[inline]
+    pub fn position(&self) -> Pos {
+        self.world.position(self.module)
+    }
+
+    /// The actions that are physically possible now (`Nop` always is). This
+    /// costs up to eight move checks; controllers that do not mask never call it.
+    pub fn legal_actions(&mut self) -> ActionSet {
+        self.world.legal_actions(self.module)
+    }
+
+    /// The world, read-only.
+    pub fn world(&self) -> &World {
+        self.world
+    }
+}
+
+/// The end of an episode, as told to controllers and observers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EpisodeOutcome<'a> {
+    /// Global reward `R = X(T) − X(0)`.
+    pub reward: f64,
+    /// Local rewards `R_m = x_m(T) − x_m(0)`, by module id.
+    pub local_rewards: &'a [i32],
+    /// The episode's length `T`.
+    pub turns: u32,
+}
+
+impl EpisodeOutcome<'_> {
+    /// The global reward as a percentage of its upper bound `T`.
+    pub fn percent_of_t(&self) -> f64 {
+        percent_of_t(self.reward, self.turns)
+    }
+}
+
+/// `reward / T` as a percentage (SPEC section 7: `R ≤ T`).
+pub fn percent_of_t(reward: f64, turns: u32) -> f64 {
+    100.0 * reward / turns as f64
+}
+
+/// A policy for every module: observation in, action out.
+pub trait Controller {
+    /// Called once before the first turn of every episode.
+    fn begin_episode(&mut self, _world: &World) {}
+
+    /// The action of the module described by `decision`.
+    fn act(&mut self, decision: &mut Decision<'_>, rng: &mut SimRng) -> Action;
+
+    /// Called once after the last turn, with the rewards.
+    fn end_episode(&mut self, _outcome: &EpisodeOutcome<'_>) {}
+}
+
+impl<C: Controller + ?Sized> Controller for &mut C {
+    fn begin_episode(&mut self, world: &World) {
+        (**self).begin_episode(world)
+    }
+    fn act(&mut self, decision: &mut Decision<'_>, rng: &mut SimRng) -> Action {
+        (**self).act(decision, rng)
+    }
+    fn end_episode(&mut self, outcome: &EpisodeOutcome<'_>) {
+        (**self).end_episode(outcome)
+    }
+}
+
+impl<C: Controller + ?Sized> Controller for Box<C> {
+    fn begin_episode(&mut self, world: &World) {
+        (**self).begin_episode(world)
+    }
+    fn act(&mut self, decision: &mut Decision<'_>, rng: &mut SimRng) -> Action {
+        (**self).act(decision, rng)
+    }
+    fn end_episode(&mut self, outcome: &EpisodeOutcome<'_>) {
+        (**self).end_episode(outcome)
+    }
+}
+
+/// Picks each of the nine actions with equal probability.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RandomController;
+
+impl Controller for RandomController {
+    #[inline]
+    fn act(&mut self, _decision: &mut Decision<'_>, rng: &mut SimRng) -> Action {
+        Action::ALL[below(rng, 9) as usize]
+    }
+}
+
+/// One module action, as it happened.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ActionEvent {
+    /// The turn, from 0.
+    pub turn: u32,
+    /// The acting module.
+    pub module: ModuleId,
+    /// What it observed just before acting.
+    pub observation: Observation,
+    /// What it chose.
+    pub action: Action,
+    /// What happened.
+    pub outcome: MoveOutcome,
+}
+
+/// Watches an episode; `()` watches nothing and costs nothing.
+pub trait Observer {
+    /// After the start configuration is placed, before the first turn.
+    fn episode_start(&mut self, _world: &World) {}
+    /// After every module action.
+    fn action(&mut self, _world: &World, _event: &ActionEvent) {}
+    /// After the last turn.
+    fn episode_end(&mut self, _world: &World, _outcome: &EpisodeOutcome<'_>) {}
+}
+
+impl Observer for () {}
+
+impl<O: Observer + ?Sized> Observer for &mut O {
+    fn episode_start(&mut self, world: &World) {
+        (**self).episode_start(world)
+    }
+    fn action(&mut self, world: &World, event: &ActionEvent) {
+        (**self).action(world, event)
+    }
+    fn episode_end(&mut self, world: &World, outcome: &EpisodeOutcome<'_>) {
+        (**self).episode_end(world, outcome)
+    }
+}
+
+/// The result of one episode.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EpisodeSummary {
+    /// Global reward `R = X(T) − X(0)`.
+    pub reward: f64,
+    /// `T`.
+    pub turns: u32,
+}
+
+impl EpisodeSummary {
+    /// The reward as a percentage of `T`.
+    pub fn percent_of_t(&self) -> f64 {
+        percent_of_t(self.reward, self.turns)
+    }
+}
+
+/// Reusable buffers of the episode loop.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct EpisodeBuffers {
+    order: Vec<u32>,
+    start_x: Vec<i32>,
+    local: Vec<i32>,
+}
+
+impl World {
+    /// Runs one episode from a fresh start configuration (SPEC section 6):
+    /// `T` turns, every module acting once a turn in the configured order,
+    /// observing just before it acts. Local rewards are then in
+    /// [`World::local_rewards`].
+    pub fn run_episode<C, O>(&mut self, controller: &mut C, rng: &mut SimRng, observer: &mut O) -> EpisodeSummary
+    where
+        C: Controller + ?Sized,
+        O: Observer + ?Sized,
+    {
+        self.reset(rng);
+        self.run_from_current(controller, rng, observer)
+    }
+
+    /// Runs one episode from the robot as it stands (after [`World::reset`] or
+    /// [`World::reset_to`]).
+    pub fn run_from_current<C, O>(&mut self, controller: &mut C, rng: &mut SimRng, observer: &mut O) -> EpisodeSummary
+    where
+        C: Controller + ?Sized,
+        O: Observer + ?Sized,
+    {
+        let n = self.len();
+        let turns = self.config().turns;
+        let order_mode = self.config().order;
+        let mut buf = std::mem::take(self.buffers_mut());
+        buf.order.clear();
+        buf.order.extend(0..n as u32);
+        buf.start_x.clear();
+        buf.start_x.extend(self.positions().iter().map(|p| p.x));
+        let start_sum: i64 = buf.start_x.iter().map(|&x| x as i64).sum();
+        if order_mode == ModuleOrder::PerEpisode {
+            shuffle(&mut buf.order, rng);
+        }
+        controller.begin_episode(self);
+        observer.episode_start(self);
+        for turn in 0..turns {
+            if order_mode == ModuleOrder::Random {
+                shuffle(&mut buf.order, rng);
+            }
+            for &id in &buf.order {
+                let module = ModuleId(id);
+                let observation = self.observe(module);
+                let mut decision = Decision { world: self, module, observation, turn };
+                let action = controller.act(&mut decision, rng);
+                let outcome = self.try_move(module, action);
+                observer.action(self, &ActionEvent { turn, module, observation, action, outcome });
+            }
+        }
+        buf.local.clear();
+        buf.local.extend(self.positions().iter().zip(&buf.start_x).map(|(p, &x0)| p.x - x0));
+        let reward = (self.sum_x() - start_sum) as f64 / n as f64;
+        let outcome = EpisodeOutcome { reward, local_rewards: &buf.local, turns };
+        controller.end_episode(&outcome);
+        observer.episode_end(self, &outcome);
+        *self.buffers_mut() = buf;
+        EpisodeSummary { reward, turns }
+    }
+
+    /// The local rewards `R_m` of the last episode, by module id.
+    pub fn local_rewards(&self) -> &[i32] {
+        &self.buffers().local
+    }
+}
+
+fn shuffle(order: &mut [u32], rng: &mut SimRng) {
+    for i in (1..order.len()).rev() {
+        let j = below(rng, i as u32 + 1) as usize;
+        order.swap(i, j);
+    }
+}

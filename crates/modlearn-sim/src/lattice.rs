@@ -1,0 +1,170 @@
+//! The cell store: a finite window of the unbounded lattice that grows when a
+//! module comes near its edge, so that it never changes results (SPEC section 1).
+
+use crate::geometry::{OFFSETS, Pos};
+use crate::rules::{EMPTY, MODULE, SOLID};
+
+/// World `y` of the window's first row: two rows of ground are stored so that
+/// the ring of any module, and the cells below it, are always inside the window.
+const Y0: i32 = -2;
+/// How close to the window's edge a module may come before the window grows.
+const MARGIN: i32 = 3;
+
+/// What a cell holds (SPEC section 1), with ground reported as its own kind.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Cell {
+    /// Nothing.
+    Empty,
+    /// A module.
+    Module,
+    /// A static obstacle.
+    Obstacle,
+    /// Ground (`y < 0`).
+    Ground,
+}
+
+/// The lattice: ground, obstacles and module occupancy, stored as one byte a
+/// cell in a row-major window. Modules' identities live in [`crate::World`].
+#[derive(Clone, Debug)]
+pub struct Lattice {
+    cells: Vec<u8>,
+    width: usize,
+    height: usize,
+    x0: i32,
+    ring: [isize; 8],
+}
+
+impl Lattice {
+    /// A window covering `[xmin, xmax] × [0, ymax]` (plus margins), with the
+    /// given obstacles, no modules.
+    pub(crate) fn new(xmin: i32, xmax: i32, ymax: i32, obstacles: &[Pos]) -> Lattice {
+        let x0 = xmin - 2 * MARGIN;
+        let width = (xmax - x0 + 2 * MARGIN + 1) as usize;
+        let height = (ymax - Y0 + 2 * MARGIN + 1) as usize;
+        let mut lattice = Lattice { cells: vec![EMPTY; width * height], width, height, x0, ring: [0; 8] };
+        lattice.fill_ground();
+        for &o in obstacles {
+            let i = lattice.index(o);
+            lattice.cells[i] = SOLID;
+        }
+        lattice.ring = ring_offsets(width);
+        lattice
+    }
+
+    fn fill_ground(&mut self) {
+        let ground_rows = (-Y0) as usize * self.width;
+        self.cells[..ground_rows].fill(SOLID);
+    }
+
+    /// The window's cell index of `p`, which must lie inside the window.
+    #[inline]
+    pub(crate) fn index(&self, p: Pos) -> usize {
+        debug_assert!(self.in_window(p), "{p} outside the window");
+        (p.y - Y0) as usize * self.width + (p.x - self.x0) as usize
+    }
+
+    fn in_window(&self, p: Pos) -> bool {
+        p.y >= Y0 && p.x >= self.x0 && ((p.x - self.x0) as usize) < self.width && ((p.y - Y0) as usize) < self.height
+    }
+
+    /// The raw code of the cell at window index `i`.
+    #[inline]
+    pub(crate) fn code(&self, i: usize) -> u8 {
+        self.cells[i]
+    }
+
+    #[inline]
+    pub(crate) fn set_code(&mut self, i: usize, code: u8) {
+        self.cells[i] = code;
+    }
+
+    /// The window offsets of the 8 ring cells, in observation order.
+    #[inline]
+    pub(crate) fn ring(&self) -> &[isize; 8] {
+        &self.ring
+    }
+
+    /// The number of cells in the window.
+    pub(crate) fn len(&self) -> usize {
+        self.cells.len()
+    }
+
+    /// What the cell `p` holds. Cells outside the window are empty (or ground).
+    pub fn cell(&self, p: Pos) -> Cell {
+        if p.is_ground() {
+            return Cell::Ground;
+        }
+        if !self.in_window(p) {
+            return Cell::Empty;
+        }
+        match self.cells[self.index(p)] {
+            EMPTY => Cell::Empty,
+            MODULE => Cell::Module,
+            _ => Cell::Obstacle,
+        }
+    }
+
+    /// Whether the cell below `p` is ground or an obstacle.
+    #[inline]
+    pub(crate) fn solid_below(&self, i: usize) -> bool {
+        self.cells[i - self.width] == SOLID
+    }
+
+    /// How many rows a module at `p` could fall before landing on something solid.
+    pub(crate) fn drop_below(&self, p: Pos) -> i32 {
+        let mut i = self.index(p);
+        let mut d = 0;
+        loop {
+            i -= self.width;
+            if self.cells[i] == SOLID {
+                return d;
+            }
+            d += 1;
+        }
+    }
+
+    /// Grows the window, if needed, so that `p` is at least `MARGIN` cells from
+    /// every edge. Returns whether it grew (cell indices then changed).
+    #[inline]
+    pub(crate) fn ensure(&mut self, p: Pos) -> bool {
+        let col = p.x - self.x0;
+        let row = p.y - Y0;
+        if col >= MARGIN && col < self.width as i32 - MARGIN && row < self.height as i32 - MARGIN {
+            return false;
+        }
+        self.grow(p);
+        true
+    }
+
+    #[cold]
+    fn grow(&mut self, p: Pos) {
+        let col = p.x - self.x0;
+        let row = p.y - Y0;
+        let extra_w = self.width.max(16) as i32;
+        let add_left = if col < MARGIN { extra_w } else { 0 };
+        let add_right = if col >= self.width as i32 - MARGIN { extra_w } else { 0 };
+        let add_top = if row >= self.height as i32 - MARGIN { self.height.max(16) } else { 0 };
+        let width = self.width + (add_left + add_right) as usize;
+        let height = self.height + add_top;
+        let mut cells = vec![EMPTY; width * height];
+        for r in 0..self.height {
+            let src = &self.cells[r * self.width..(r + 1) * self.width];
+            let start = r * width + add_left as usize;
+            cells[start..start + self.width].copy_from_slice(src);
+        }
+        self.cells = cells;
+        self.width = width;
+        self.height = height;
+        self.x0 -= add_left;
+        self.fill_ground();
+        self.ring = ring_offsets(width);
+    }
+}
+
+fn ring_offsets(width: usize) -> [isize; 8] {
+    let mut ring = [0isize; 8];
+    for (slot, &(dx, dy)) in ring.iter_mut().zip(OFFSETS.iter()) {
+        *slot = dy as isize * width as isize + dx as isize;
+    }
+    ring
+}

@@ -1,0 +1,203 @@
+//! Precomputed move rules: for every ring (the 8 cells around a mover, as a
+//! ternary code) and every direction, whether the move is impossible, certainly
+//! possible, or needs a search of the whole robot to decide.
+//!
+//! Why a local test is enough most of the time: the robot is connected before
+//! the move. Every path between two modules that went through the mover's old
+//! cell `p` enters and leaves `p` through cells of `p`'s ring. If, after the
+//! move, every module of the ring that was adjacent to `p` (under the model's
+//! connectivity), together with the mover's new cell `q` (which is itself in
+//! the ring), lies in one connected piece *using ring cells only*, then each
+//! such path can be rerouted around `p` inside the ring, and the mover is
+//! attached: the robot is still connected. When the ring splits into several
+//! pieces the pieces may still meet far away (around a hole), so the move is
+//! referred to an exact search ([`crate::world`]). The test is therefore sound
+//! and, with the search, exact; `tests/it` checks it against a plain BFS.
+
+use crate::config::MotionModel;
+use std::sync::OnceLock;
+
+/// Cell code: nothing.
+pub(crate) const EMPTY: u8 = 0;
+/// Cell code: a module.
+pub(crate) const MODULE: u8 = 1;
+/// Cell code: an obstacle or the ground.
+pub(crate) const SOLID: u8 = 2;
+
+/// Powers of three, the weights of the ternary ring code.
+pub(crate) const POW3: [u16; 8] = [1, 3, 9, 27, 81, 243, 729, 2187];
+/// The number of ternary ring codes.
+pub(crate) const RING_CODES: usize = 6561;
+
+/// The verdict of the local rule on one move.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub(crate) enum Verdict {
+    Impossible = 0,
+    Possible = 1,
+    NeedsSearch = 2,
+}
+
+pub(crate) struct MoveTables {
+    /// `[model][code * 8 + direction]`.
+    verdicts: [Box<[u8]>; 2],
+    /// Ternary ring code to binary observation.
+    pub(crate) to_binary: Box<[u8]>,
+}
+
+impl std::fmt::Debug for MoveTables {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("MoveTables")
+    }
+}
+
+impl MoveTables {
+    #[inline]
+    pub(crate) fn verdict(&self, model: MotionModel, code: u16, dir: usize) -> Verdict {
+        match self.verdicts[model as usize][code as usize * 8 + dir] {
+            0 => Verdict::Impossible,
+            1 => Verdict::Possible,
+            _ => Verdict::NeedsSearch,
+        }
+    }
+}
+
+pub(crate) fn tables() -> &'static MoveTables {
+    static TABLES: OnceLock<MoveTables> = OnceLock::new();
+    TABLES.get_or_init(build)
+}
+
+/// The ring digits of a ternary code.
+pub(crate) fn digits(code: u16) -> [u8; 8] {
+    let mut d = [0u8; 8];
+    let mut c = code;
+    for slot in &mut d {
+        *slot = (c % 3) as u8;
+        c /= 3;
+    }
+    d
+}
+
+fn build() -> MoveTables {
+    let mut free = vec![0u8; RING_CODES * 8].into_boxed_slice();
+    let mut sliding = vec![0u8; RING_CODES * 8].into_boxed_slice();
+    let mut to_binary = vec![0u8; RING_CODES].into_boxed_slice();
+    for code in 0..RING_CODES as u16 {
+        let d = digits(code);
+        to_binary[code as usize] = (0..8).fold(0u8, |acc, i| acc | (u8::from(d[i] != EMPTY) << i));
+        for dir in 0..8 {
+            free[code as usize * 8 + dir] = verdict(MotionModel::Free, &d, dir) as u8;
+            sliding[code as usize * 8 + dir] = verdict(MotionModel::Sliding, &d, dir) as u8;
+        }
+    }
+    MoveTables { verdicts: [free, sliding], to_binary }
+}
+
+/// Bits 0, 2, 4, 6: the ring cells that share an edge with the centre.
+const EDGE_CELLS: u8 = 0b0101_0101;
+
+pub(crate) fn verdict(model: MotionModel, d: &[u8; 8], dir: usize) -> Verdict {
+    if d[dir] != EMPTY {
+        return Verdict::Impossible;
+    }
+    let before: u8 = (0..8).fold(0, |acc, i| acc | (u8::from(d[i] == MODULE) << i));
+    let q = 1u8 << dir;
+    let after = before | q;
+    let required = match model {
+        MotionModel::Free => {
+            if before == 0 {
+                // The mover would touch nobody (a robot of one module).
+                return Verdict::Impossible;
+            }
+            after
+        }
+        MotionModel::Sliding => {
+            if dir % 2 == 0 {
+                // A straight move slides along two modules on one side.
+                let left = (dir + 6) % 8;
+                let right = (dir + 2) % 8;
+                let left_corner = (dir + 7) % 8;
+                let right_corner = (dir + 1) % 8;
+                let slides = (d[left] == MODULE && d[left_corner] == MODULE)
+                    || (d[right] == MODULE && d[right_corner] == MODULE);
+                if !slides {
+                    return Verdict::Impossible;
+                }
+            } else {
+                // A diagonal move pivots around exactly one of the two cells
+                // edge-adjacent to both ends; the other must be truly empty.
+                let a = d[(dir + 7) % 8];
+                let b = d[(dir + 1) % 8];
+                let pivots = (a == MODULE && b == EMPTY) || (a == EMPTY && b == MODULE);
+                if !pivots {
+                    return Verdict::Impossible;
+                }
+            }
+            (before & EDGE_CELLS) | q
+        }
+    };
+    if ring_connected(after, required, model == MotionModel::Free) {
+        Verdict::Possible
+    } else {
+        Verdict::NeedsSearch
+    }
+}
+
+/// Whether all cells of `required` lie in one connected piece of the ring
+/// cells in `occupied`, using adjacencies between ring cells only. Consecutive
+/// ring cells share an edge; with Moore connectivity the edge cells N, E, S, W
+/// also touch their neighbours two steps round the ring at a corner.
+fn ring_connected(occupied: u8, required: u8, moore: bool) -> bool {
+    if required == 0 {
+        return true;
+    }
+    let start = required.trailing_zeros() as usize;
+    let mut reached = 1u8 << start;
+    let mut stack = [0usize; 8];
+    let mut top = 1;
+    stack[0] = start;
+    while top > 0 {
+        top -= 1;
+        let i = stack[top];
+        let mut next = [(i + 1) % 8, (i + 7) % 8, 8, 8];
+        if moore && i % 2 == 0 {
+            next[2] = (i + 2) % 8;
+            next[3] = (i + 6) % 8;
+        }
+        for &j in &next {
+            if j < 8 && occupied & (1 << j) != 0 && reached & (1 << j) == 0 {
+                reached |= 1 << j;
+                stack[top] = j;
+                top += 1;
+            }
+        }
+    }
+    required & !reached == 0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn code(d: [u8; 8]) -> [u8; 8] {
+        d
+    }
+
+    #[test]
+    fn single_module_cannot_move() {
+        let d = code([0; 8]);
+        for dir in 0..8 {
+            assert_eq!(verdict(MotionModel::Free, &d, dir), Verdict::Impossible);
+            assert_eq!(verdict(MotionModel::Sliding, &d, dir), Verdict::Impossible);
+        }
+    }
+
+    #[test]
+    fn moore_ring_chords() {
+        // N and E touch at a corner even with NE empty.
+        assert!(ring_connected(0b101, 0b101, true));
+        assert!(!ring_connected(0b101, 0b101, false));
+        // NE and SE never touch directly.
+        assert!(!ring_connected(0b1010, 0b1010, true));
+    }
+}

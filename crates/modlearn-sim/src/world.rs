@@ -1,0 +1,541 @@
+//! The world: a lattice, a robot on it, and the rules that move it.
+
+use crate::config::{GroundMode, MotionModel, ObservationMode, WorldConfig};
+use crate::geometry::{Action, ActionSet, Direction, Pos};
+use crate::lattice::{Cell, Lattice};
+use crate::random::{SimRng, below};
+use crate::reference;
+use crate::rules::{MODULE, MoveTables, POW3, SOLID, Verdict, tables};
+use crate::{EMPTY_CODE, SetupError};
+
+/// A module's identity, `0..N`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ModuleId(pub u32);
+
+impl ModuleId {
+    /// The id as an index.
+    #[inline]
+    pub const fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// A module's observation index: `0..256` (binary) or `0..6561` (ternary).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Observation(pub u16);
+
+impl Observation {
+    /// The index, for table lookups.
+    #[inline]
+    pub const fn index(self) -> usize {
+        self.0 as usize
+    }
+
+    /// The 8 neighbour codes in observation order (0/1 binary; 0/1/2 ternary).
+    pub fn digits(self, mode: ObservationMode) -> [u8; 8] {
+        let base = match mode {
+            ObservationMode::Binary => 2,
+            ObservationMode::Ternary => 3,
+        };
+        let mut d = [0u8; 8];
+        let mut c = self.0;
+        for slot in &mut d {
+            *slot = (c % base) as u8;
+            c /= base;
+        }
+        d
+    }
+
+    /// The observation with the given neighbour codes.
+    pub fn from_digits(digits: [u8; 8], mode: ObservationMode) -> Observation {
+        let base: u16 = match mode {
+            ObservationMode::Binary => 2,
+            ObservationMode::Ternary => 3,
+        };
+        Observation(digits.iter().rev().fold(0u16, |acc, &d| acc * base + d as u16))
+    }
+}
+
+/// What happened when a module tried an action: a plain value, never an error.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MoveOutcome {
+    /// Whether a move was executed (`false` for `Nop` and for impossible moves).
+    pub moved: bool,
+    /// The module's cell before the move.
+    pub from: Pos,
+    /// The module's cell after the move itself (before any fall).
+    pub to: Pos,
+    /// How many rows the whole robot fell after the move.
+    pub fall: u32,
+}
+
+/// Scratch space for the exact connectivity search, reused across moves.
+#[derive(Clone, Debug, Default)]
+struct Search {
+    stamp: Vec<u32>,
+    label: Vec<u8>,
+    epoch: u32,
+    queues: Vec<Vec<u32>>,
+    heads: Vec<usize>,
+    parent: Vec<u8>,
+    /// How many moves were referred to the search (for benchmarks).
+    calls: u64,
+}
+
+/// The world: lattice, obstacles, the robot's start shape and its modules.
+///
+/// The hot path (`observe`, `try_move`) allocates nothing and returns plain values.
+#[derive(Clone, Debug)]
+pub struct World {
+    config: WorldConfig,
+    lattice: Lattice,
+    obstacles: Vec<Pos>,
+    start_cells: Vec<Pos>,
+    positions: Vec<Pos>,
+    supported: u32,
+    search: Search,
+    tables: &'static MoveTables,
+    buffers: crate::episode::EpisodeBuffers,
+}
+
+impl World {
+    /// A world with the given obstacles and start shape (the cells the robot
+    /// occupies; ids are assigned per episode). The shape is refused if it is
+    /// empty, overlaps itself, an obstacle or the ground, or is disconnected
+    /// under the motion model's connectivity. A shape that floats falls now.
+    pub fn new(config: WorldConfig, obstacles: &[Pos], shape: &[Pos]) -> Result<World, SetupError> {
+        validate(config.motion, obstacles, shape)?;
+        let (mut xmin, mut xmax, mut ymax) = (i32::MAX, i32::MIN, 0);
+        for p in shape.iter().chain(obstacles) {
+            xmin = xmin.min(p.x);
+            xmax = xmax.max(p.x);
+            ymax = ymax.max(p.y);
+        }
+        let turns = config.turns as i32;
+        let n = shape.len() as i32;
+        // Room for a typical episode's travel; the window grows if it is not enough.
+        let lattice = Lattice::new(xmin - turns.min(64), xmax + turns.min(256), ymax + n.min(64), obstacles);
+        let mut obstacles = obstacles.to_vec();
+        obstacles.sort();
+        let mut world = World {
+            config,
+            lattice,
+            obstacles,
+            start_cells: shape.to_vec(),
+            positions: shape.to_vec(),
+            supported: 0,
+            search: Search::default(),
+            tables: tables(),
+            buffers: Default::default(),
+        };
+        world.place_all();
+        world.settle();
+        world.start_cells.clone_from(&world.positions);
+        world.clear_all();
+        Ok(world)
+    }
+
+    /// The world's settings.
+    pub fn config(&self) -> &WorldConfig {
+        &self.config
+    }
+
+    /// The lattice (cells).
+    pub fn lattice(&self) -> &Lattice {
+        &self.lattice
+    }
+
+    /// The obstacles, sorted.
+    pub fn obstacles(&self) -> &[Pos] {
+        &self.obstacles
+    }
+
+    /// The cells of the start shape, after its initial fall.
+    pub fn start_cells(&self) -> &[Pos] {
+        &self.start_cells
+    }
+
+    /// The number of modules `N`.
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Whether the robot has no modules (never true for a valid world).
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// Every module's cell, indexed by id.
+    pub fn positions(&self) -> &[Pos] {
+        &self.positions
+    }
+
+    /// One module's cell.
+    #[inline]
+    pub fn position(&self, m: ModuleId) -> Pos {
+        self.positions[m.index()]
+    }
+
+    /// The sum of the modules' `x`, from which centre-of-mass rewards are taken.
+    pub fn sum_x(&self) -> i64 {
+        self.positions.iter().map(|p| p.x as i64).sum()
+    }
+
+    /// The centre of mass `X = (1/N) Σ x_m`.
+    pub fn center_of_mass_x(&self) -> f64 {
+        self.sum_x() as f64 / self.len() as f64
+    }
+
+    pub(crate) fn buffers(&self) -> &crate::episode::EpisodeBuffers {
+        &self.buffers
+    }
+
+    pub(crate) fn buffers_mut(&mut self) -> &mut crate::episode::EpisodeBuffers {
+        &mut self.buffers
+    }
+
+    /// How many moves so far were decided by the whole-robot search.
+    pub fn search_calls(&self) -> u64 {
+        self.search.calls
+    }
+
+    /// Starts an episode: the start shape's cells get the module ids by a
+    /// uniformly random permutation (SPEC section 2).
+    pub fn reset(&mut self, rng: &mut SimRng) {
+        self.clear_all();
+        self.positions.clone_from(&self.start_cells);
+        for i in (1..self.positions.len()).rev() {
+            let j = below(rng, i as u32 + 1) as usize;
+            self.positions.swap(i, j);
+        }
+        self.place_all();
+    }
+
+    /// Places the robot with module `i` at `cells[i]`, bypassing the random
+    /// assignment (for tests and replays). The cells must be the start shape's.
+    pub fn reset_to(&mut self, cells: &[Pos]) -> Result<(), SetupError> {
+        let mut a = cells.to_vec();
+        let mut b = self.start_cells.clone();
+        a.sort();
+        b.sort();
+        if a != b {
+            return Err(SetupError::NotStartShape);
+        }
+        self.clear_all();
+        self.positions.copy_from_slice(cells);
+        self.place_all();
+        Ok(())
+    }
+
+    fn clear_all(&mut self) {
+        for i in 0..self.positions.len() {
+            let c = self.lattice.index(self.positions[i]);
+            self.lattice.set_code(c, EMPTY_CODE);
+        }
+    }
+
+    fn place_all(&mut self) {
+        self.supported = 0;
+        for i in 0..self.positions.len() {
+            let p = self.positions[i];
+            self.grow_for(p);
+            let c = self.lattice.index(p);
+            self.lattice.set_code(c, MODULE);
+            self.supported += u32::from(self.lattice.solid_below(c));
+        }
+    }
+
+    fn grow_for(&mut self, p: Pos) {
+        if self.lattice.ensure(p) {
+            self.search.stamp.clear();
+            self.search.label.clear();
+        }
+    }
+
+    /// The physical ternary code of the ring around cell index `c`.
+    #[inline]
+    fn ring_code(&self, c: usize) -> u16 {
+        let ring = self.lattice.ring();
+        let mut code = 0u16;
+        for (k, &off) in ring.iter().enumerate() {
+            code += self.lattice.code(c.wrapping_add_signed(off)) as u16 * POW3[k];
+        }
+        code
+    }
+
+    /// What module `m` observes now (SPEC section 3).
+    #[inline]
+    pub fn observe(&self, m: ModuleId) -> Observation {
+        let p = self.positions[m.index()];
+        let mut code = self.ring_code(self.lattice.index(p));
+        if self.config.ground == GroundMode::Hidden && p.y == 0 {
+            // SE, S and SW are ground here; read them as empty.
+            code -= 2 * (POW3[3] + POW3[4] + POW3[5]);
+        }
+        match self.config.observation {
+            ObservationMode::Ternary => Observation(code),
+            ObservationMode::Binary => Observation(self.tables.to_binary[code as usize] as u16),
+        }
+    }
+
+    /// Whether module `m` could execute `a` now. `Nop` always can.
+    pub fn is_possible(&mut self, m: ModuleId, a: Action) -> bool {
+        let Some(dir) = a.direction() else { return true };
+        let p = self.positions[m.index()];
+        let c = self.lattice.index(p);
+        match self.tables.verdict(self.config.motion, self.ring_code(c), dir.index()) {
+            Verdict::Impossible => false,
+            Verdict::Possible => true,
+            Verdict::NeedsSearch => self.search_move(p, dir, false),
+        }
+    }
+
+    /// The actions module `m` could execute now (always including `Nop`).
+    pub fn legal_actions(&mut self, m: ModuleId) -> ActionSet {
+        let p = self.positions[m.index()];
+        let c = self.lattice.index(p);
+        let code = self.ring_code(c);
+        let mut set = ActionSet::EMPTY.with(Action::Nop);
+        for dir in Direction::ALL {
+            let ok = match self.tables.verdict(self.config.motion, code, dir.index()) {
+                Verdict::Impossible => false,
+                Verdict::Possible => true,
+                Verdict::NeedsSearch => self.search_move(p, dir, false),
+            };
+            if ok {
+                set = set.with(Action::from(dir));
+            }
+        }
+        set
+    }
+
+    /// Module `m` tries action `a`: the move is executed if physically possible
+    /// (SPEC section 4), then gravity settles the robot (section 5).
+    #[inline]
+    pub fn try_move(&mut self, m: ModuleId, a: Action) -> MoveOutcome {
+        let p = self.positions[m.index()];
+        let stay = MoveOutcome { moved: false, from: p, to: p, fall: 0 };
+        let Some(dir) = a.direction() else { return stay };
+        let c = self.lattice.index(p);
+        let ok = match self.tables.verdict(self.config.motion, self.ring_code(c), dir.index()) {
+            Verdict::Impossible => false,
+            Verdict::Possible => true,
+            Verdict::NeedsSearch => self.search_move(p, dir, true),
+        };
+        if !ok {
+            return stay;
+        }
+        let q = p.step(dir);
+        let cq = c.wrapping_add_signed(self.lattice.ring()[dir.index()]);
+        self.lattice.set_code(c, EMPTY_CODE);
+        self.lattice.set_code(cq, MODULE);
+        self.supported = self.supported - u32::from(self.lattice.solid_below(c)) + u32::from(self.lattice.solid_below(cq));
+        self.positions[m.index()] = q;
+        let fall = if self.supported == 0 { self.fall() } else { 0 };
+        self.grow_for(q);
+        MoveOutcome { moved: true, from: p, to: q, fall }
+    }
+
+    /// Lets an unsupported robot fall, rigidly, until some module is supported.
+    fn settle(&mut self) -> u32 {
+        if self.supported == 0 { self.fall() } else { 0 }
+    }
+
+    #[cold]
+    fn fall(&mut self) -> u32 {
+        let drop = if self.obstacles.is_empty() {
+            self.positions.iter().map(|p| p.y).min().unwrap_or(0)
+        } else {
+            self.positions.iter().map(|&p| self.lattice.drop_below(p)).min().unwrap_or(0)
+        };
+        if drop == 0 {
+            return 0;
+        }
+        self.clear_all();
+        for p in &mut self.positions {
+            p.y -= drop;
+        }
+        self.place_all();
+        debug_assert!(self.supported > 0);
+        drop as u32
+    }
+
+    /// Decides exactly whether moving the module at `p` towards `dir` keeps the
+    /// robot connected, by searching from the pieces the ring test left apart.
+    /// With `commit`, a connected result leaves the move applied in the cells.
+    #[cold]
+    fn search_move(&mut self, p: Pos, dir: Direction, commit: bool) -> bool {
+        self.search.calls += 1;
+        let c = self.lattice.index(p);
+        let ring = *self.lattice.ring();
+        let cq = c.wrapping_add_signed(ring[dir.index()]);
+        let moore = self.config.motion == MotionModel::Free;
+        // Seeds: the ring modules through which paths could have used `p`, and `q`.
+        let mut seeds = [0usize; 9];
+        let mut n = 0;
+        for (k, &off) in ring.iter().enumerate() {
+            if (moore || k % 2 == 0) && self.lattice.code(c.wrapping_add_signed(off)) == MODULE {
+                seeds[n] = c.wrapping_add_signed(off);
+                n += 1;
+            }
+        }
+        seeds[n] = cq;
+        n += 1;
+        self.lattice.set_code(c, EMPTY_CODE);
+        self.lattice.set_code(cq, MODULE);
+        let steps: &[isize] = if moore { &ring } else { &[ring[0], ring[2], ring[4], ring[6]] };
+        let connected = self.search.connected(&self.lattice, &seeds[..n], steps);
+        if !connected || !commit {
+            self.lattice.set_code(cq, EMPTY_CODE);
+            self.lattice.set_code(c, MODULE);
+        }
+        connected
+    }
+}
+
+impl Search {
+    /// Whether all `seeds` (module cells) are connected through module cells.
+    /// A breadth-first search grows from every seed in turn, merging searches
+    /// when they meet; it stops as soon as all have merged (connected) or one
+    /// merged piece has nothing left to visit (disconnected). So its cost is
+    /// about the size of the smallest piece, not the robot.
+    fn connected(&mut self, lattice: &Lattice, seeds: &[usize], steps: &[isize]) -> bool {
+        let len = lattice.len();
+        if self.stamp.len() != len {
+            self.stamp = vec![0; len];
+            self.label = vec![0; len];
+            self.epoch = 0;
+        }
+        self.epoch = self.epoch.wrapping_add(1);
+        if self.epoch == 0 {
+            self.stamp.fill(0);
+            self.epoch = 1;
+        }
+        let n = seeds.len();
+        if self.queues.len() < n {
+            self.queues.resize_with(n, Vec::new);
+            self.heads.resize(n, 0);
+            self.parent.resize(n, 0);
+        }
+        let mut roots = 0;
+        for (k, &s) in seeds.iter().enumerate() {
+            self.queues[k].clear();
+            self.heads[k] = 0;
+            self.parent[k] = k as u8;
+            if self.stamp[s] == self.epoch {
+                let r = self.find(self.label[s] as usize);
+                self.parent[k] = r as u8;
+            } else {
+                self.stamp[s] = self.epoch;
+                self.label[s] = k as u8;
+                self.queues[k].push(s as u32);
+                roots += 1;
+            }
+        }
+        while roots > 1 {
+            for k in 0..n {
+                if self.parent[k] as usize != k {
+                    continue;
+                }
+                if self.heads[k] == self.queues[k].len() {
+                    return false;
+                }
+                let cell = self.queues[k][self.heads[k]] as usize;
+                self.heads[k] += 1;
+                for &off in steps {
+                    let nb = cell.wrapping_add_signed(off);
+                    if lattice.code(nb) != MODULE {
+                        continue;
+                    }
+                    if self.stamp[nb] != self.epoch {
+                        self.stamp[nb] = self.epoch;
+                        self.label[nb] = k as u8;
+                        self.queues[k].push(nb as u32);
+                        continue;
+                    }
+                    let other = self.find(self.label[nb] as usize);
+                    if other != k {
+                        // Merge the other search into this one.
+                        self.parent[other] = k as u8;
+                        let (head, rest) = (self.heads[other], std::mem::take(&mut self.queues[other]));
+                        self.queues[k].extend_from_slice(&rest[head..]);
+                        self.queues[other] = rest;
+                        roots -= 1;
+                        if roots == 1 {
+                            return true;
+                        }
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    fn find(&mut self, mut k: usize) -> usize {
+        while self.parent[k] as usize != k {
+            let up = self.parent[k] as usize;
+            self.parent[k] = self.parent[up];
+            k = up;
+        }
+        k
+    }
+}
+
+/// Checks a start shape against obstacles and the model's connectivity.
+fn validate(motion: MotionModel, obstacles: &[Pos], shape: &[Pos]) -> Result<(), SetupError> {
+    if shape.is_empty() {
+        return Err(SetupError::NoModules);
+    }
+    let mut seen = std::collections::HashSet::with_capacity(shape.len());
+    for &p in shape {
+        if p.is_ground() {
+            return Err(SetupError::UnderGround(p));
+        }
+        if !seen.insert(p) {
+            return Err(SetupError::Overlap(p));
+        }
+    }
+    let mut obstacle_cells = std::collections::HashSet::with_capacity(obstacles.len());
+    for &o in obstacles {
+        if o.is_ground() {
+            return Err(SetupError::ObstacleUnderGround(o));
+        }
+        obstacle_cells.insert(o);
+    }
+    if let Some(&p) = shape.iter().find(|p| obstacle_cells.contains(p)) {
+        return Err(SetupError::OnObstacle(p));
+    }
+    let pieces = reference::components(shape, motion);
+    if pieces.len() > 1 {
+        return Err(SetupError::Disconnected { motion, pieces: pieces.len(), example: pieces[1][0] });
+    }
+    Ok(())
+}
+
+impl World {
+    /// The module at `p`, if any (a linear scan: for tests and pictures, not the hot path).
+    pub fn module_at(&self, p: Pos) -> Option<ModuleId> {
+        self.positions.iter().position(|&q| q == p).map(|i| ModuleId(i as u32))
+    }
+
+    /// Whether every module rests so that gravity has nothing to do.
+    pub fn is_settled(&self) -> bool {
+        self.positions.iter().any(|&p| {
+            let below = Pos::new(p.x, p.y - 1);
+            matches!(self.lattice.cell(below), Cell::Ground | Cell::Obstacle)
+        })
+    }
+
+    /// An ASCII picture: `o` module, `#` obstacle, `.` empty, `=` the ground row,
+    /// covering the robot and obstacles with one cell of border.
+    pub fn picture(&self) -> String {
+        crate::picture::draw(self.positions.iter().copied(), &self.obstacles)
+    }
+
+    #[doc(hidden)]
+    pub fn debug_code_is_solid(&self, p: Pos) -> bool {
+        self.lattice.code(self.lattice.index(p)) == SOLID
+    }
+}
