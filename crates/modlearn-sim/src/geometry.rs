@@ -62,16 +62,7 @@ pub enum Direction {
 }
 
 /// The neighbour offsets `(dx, dy)` indexed by [`Direction`] (SPEC section 3).
-pub const OFFSETS: [(i32, i32); 8] = [
-    (0, 1),
-    (1, 1),
-    (1, 0),
-    (1, -1),
-    (0, -1),
-    (-1, -1),
-    (-1, 0),
-    (-1, 1),
-];
+pub const OFFSETS: [(i32, i32); 8] = [(0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1)];
 
 impl Direction {
     /// All eight directions in observation order.
@@ -145,17 +136,8 @@ pub const NUM_ACTIONS: usize = 9;
 
 impl Action {
     /// All nine actions in index order.
-    pub const ALL: [Action; NUM_ACTIONS] = [
-        Action::N,
-        Action::NE,
-        Action::E,
-        Action::SE,
-        Action::S,
-        Action::SW,
-        Action::W,
-        Action::NW,
-        Action::Nop,
-    ];
+    pub const ALL: [Action; NUM_ACTIONS] =
+        [Action::N, Action::NE, Action::E, Action::SE, Action::S, Action::SW, Action::W, Action::NW, Action::Nop];
 
     /// The action with index `i` (`0..9`).
     #[inline]

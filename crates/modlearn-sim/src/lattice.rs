@@ -78,6 +78,18 @@ impl Lattice {
         self.cells[i] = code;
     }
 
+    /// The five codes starting at cell index `i`.
+    #[inline]
+    pub(crate) fn row5(&self, i: usize) -> &[u8; 5] {
+        self.cells[i..i + 5].try_into().expect("five cells")
+    }
+
+    /// The distance in cell indices between two rows.
+    #[inline]
+    pub(crate) fn row_stride(&self) -> usize {
+        self.width
+    }
+
     /// The window offsets of the 8 ring cells, in observation order.
     #[inline]
     pub(crate) fn ring(&self) -> &[isize; 8] {

@@ -32,9 +32,7 @@ mod shape;
 mod trace;
 mod world;
 
-pub use config::{
-    DEFAULT_TURNS, GroundMode, ModuleOrder, MotionModel, ObservationMode, UnknownValue, WorldConfig,
-};
+pub use config::{DEFAULT_TURNS, GroundMode, ModuleOrder, MotionModel, ObservationMode, UnknownValue, WorldConfig};
 pub use episode::{
     ActionEvent, Controller, Decision, EpisodeOutcome, EpisodeSummary, Observer, RandomController, percent_of_t,
 };

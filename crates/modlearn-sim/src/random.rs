@@ -3,8 +3,8 @@
 //! Draws are made from raw `u64`s with fixed formulas, so that a seed's
 //! trajectory does not change when a dependency changes its sampling code.
 
-pub use rand_core::SeedableRng;
 use rand_core::Rng;
+pub use rand_core::SeedableRng;
 
 /// The generator every run draws from: xoshiro256++, seeded from one `u64`.
 pub type SimRng = rand_xoshiro::Xoshiro256PlusPlus;

@@ -43,6 +43,8 @@ pub(crate) struct MoveTables {
     verdicts: [Box<[u8]>; 2],
     /// Ternary ring code to binary observation.
     pub(crate) to_binary: Box<[u8]>,
+    /// `[model][occupancy]`: the ring piece of each occupied ring cell (255 if empty).
+    pub(crate) pieces: [Box<[[u8; 8]]>; 2],
 }
 
 impl std::fmt::Debug for MoveTables {
@@ -90,7 +92,38 @@ fn build() -> MoveTables {
             sliding[code as usize * 8 + dir] = verdict(MotionModel::Sliding, &d, dir) as u8;
         }
     }
-    MoveTables { verdicts: [free, sliding], to_binary }
+    let pieces = [true, false].map(|moore| (0..=255u8).map(|occ| ring_pieces(occ, moore)).collect());
+    MoveTables { verdicts: [free, sliding], to_binary, pieces }
+}
+
+/// The required ring cells of a move (see the module docs): all ring modules
+/// for Moore connectivity, the edge-adjacent ones for sliding; plus `q`.
+#[inline]
+pub(crate) fn required_cells(model: MotionModel, after: u8, q: u8) -> u8 {
+    match model {
+        MotionModel::Free => after,
+        MotionModel::Sliding => (after & EDGE_CELLS) | q,
+    }
+}
+
+/// Labels the connected pieces of the occupied ring cells, using the same
+/// ring adjacencies as [`ring_connected`]; 255 marks an empty cell.
+fn ring_pieces(occupied: u8, moore: bool) -> [u8; 8] {
+    let mut label = [255u8; 8];
+    let mut next = 0;
+    for start in 0..8 {
+        if occupied & (1 << start) == 0 || label[start] != 255 {
+            continue;
+        }
+        let reached = reach(occupied, start, moore);
+        for (i, l) in label.iter_mut().enumerate() {
+            if reached & (1 << i) != 0 {
+                *l = next;
+            }
+        }
+        next += 1;
+    }
+    label
 }
 
 /// Bits 0, 2, 4, 6: the ring cells that share an edge with the centre.
@@ -133,14 +166,10 @@ pub(crate) fn verdict(model: MotionModel, d: &[u8; 8], dir: usize) -> Verdict {
                     return Verdict::Impossible;
                 }
             }
-            (before & EDGE_CELLS) | q
+            required_cells(model, after, q)
         }
     };
-    if ring_connected(after, required, model == MotionModel::Free) {
-        Verdict::Possible
-    } else {
-        Verdict::NeedsSearch
-    }
+    if ring_connected(after, required, model == MotionModel::Free) { Verdict::Possible } else { Verdict::NeedsSearch }
 }
 
 /// Whether all cells of `required` lie in one connected piece of the ring
@@ -151,7 +180,11 @@ fn ring_connected(occupied: u8, required: u8, moore: bool) -> bool {
     if required == 0 {
         return true;
     }
-    let start = required.trailing_zeros() as usize;
+    required & !reach(occupied, required.trailing_zeros() as usize, moore) == 0
+}
+
+/// The occupied ring cells reachable from `start` through ring adjacencies.
+fn reach(occupied: u8, start: usize, moore: bool) -> u8 {
     let mut reached = 1u8 << start;
     let mut stack = [0usize; 8];
     let mut top = 1;
@@ -172,7 +205,7 @@ fn ring_connected(occupied: u8, required: u8, moore: bool) -> bool {
             }
         }
     }
-    required & !reached == 0
+    reached
 }
 
 #[cfg(test)]

@@ -101,10 +101,9 @@ impl fmt::Display for ScenarioProblem {
             ScenarioProblem::RaggedRow { width, expected } => {
                 write!(f, "ragged map: this row has {width} cells, the first row has {expected}")
             }
-            ScenarioProblem::UnknownKey(k) => write!(
-                f,
-                "unknown key `{k}` (known: motion, turns, observation, ground, order, modules, start)"
-            ),
+            ScenarioProblem::UnknownKey(k) => {
+                write!(f, "unknown key `{k}` (known: motion, turns, observation, ground, order, modules, start)")
+            }
             ScenarioProblem::BadValue(msg) => f.write_str(msg),
             ScenarioProblem::DuplicateKey(k) => write!(f, "key `{k}` given twice"),
             ScenarioProblem::HeaderAfterMap => write!(f, "a `key = value` line after the map began"),
@@ -114,7 +113,10 @@ impl fmt::Display for ScenarioProblem {
                     MotionModel::Free => "8-neighbour (edge or corner) connectivity of the `free` model",
                     MotionModel::Sliding => "4-neighbour (shared edge) connectivity of the `sliding` model",
                 };
-                write!(f, "the robot is disconnected: {pieces} pieces under the {how}; this module is not in the largest")
+                write!(
+                    f,
+                    "the robot is disconnected: {pieces} pieces under the {how}; this module is not in the largest"
+                )
             }
             ScenarioProblem::ModuleOnObstacle => write!(f, "a module of `modules = N` overlaps this obstacle"),
             ScenarioProblem::NoMap => write!(f, "no map lines"),
@@ -143,7 +145,8 @@ impl Scenario {
     /// caller overrides the model.
     pub fn parse(name: &str, text: &str) -> Result<Scenario, ScenarioError> {
         let err = |line: usize, column: usize, problem| ScenarioError { name: name.to_string(), line, column, problem };
-        let mut sc = Scenario { origins: Origins { name: name.to_string(), ..Origins::default() }, ..Scenario::default() };
+        let mut sc =
+            Scenario { origins: Origins { name: name.to_string(), ..Origins::default() }, ..Scenario::default() };
         let mut rows: Vec<(usize, &str)> = Vec::new();
         let mut seen_keys: Vec<String> = Vec::new();
         let mut modules_n: Option<(usize, usize, usize)> = None; // (n, line, column)
@@ -183,11 +186,10 @@ impl Scenario {
                         sc.turns = Some(t);
                     }
                     "modules" => {
-                        let n: usize = value
-                            .parse()
-                            .ok()
-                            .filter(|&n| n > 0)
-                            .ok_or_else(|| bad(format!("modules must be a positive whole number, not `{value}`")))?;
+                        let n: usize =
+                            value.parse().ok().filter(|&n| n > 0).ok_or_else(|| {
+                                bad(format!("modules must be a positive whole number, not `{value}`"))
+                            })?;
                         modules_n = Some((n, lineno, value_col));
                     }
                     "start" => {

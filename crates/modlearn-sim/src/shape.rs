@@ -18,9 +18,7 @@ pub fn default_shape(n: usize, origin: Pos) -> Vec<Pos> {
         return Vec::new();
     }
     let (w, _) = default_dimensions(n);
-    (0..n)
-        .map(|i| Pos::new(origin.x + (i % w) as i32, origin.y + (i / w) as i32))
-        .collect()
+    (0..n).map(|i| Pos::new(origin.x + (i % w) as i32, origin.y + (i / w) as i32)).collect()
 }
 
 /// `(width, height)` of the default start shape for `n > 0` modules.

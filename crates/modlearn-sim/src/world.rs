@@ -331,7 +331,8 @@ impl World {
         let cq = c.wrapping_add_signed(self.lattice.ring()[dir.index()]);
         self.lattice.set_code(c, EMPTY_CODE);
         self.lattice.set_code(cq, MODULE);
-        self.supported = self.supported - u32::from(self.lattice.solid_below(c)) + u32::from(self.lattice.solid_below(cq));
+        self.supported =
+            self.supported - u32::from(self.lattice.solid_below(c)) + u32::from(self.lattice.solid_below(cq));
         self.positions[m.index()] = q;
         let fall = if self.supported == 0 { self.fall() } else { 0 };
         self.grow_for(q);
@@ -367,26 +368,50 @@ impl World {
     /// With `commit`, a connected result leaves the move applied in the cells.
     #[cold]
     fn search_move(&mut self, p: Pos, dir: Direction, commit: bool) -> bool {
-        self.search.calls += 1;
         let c = self.lattice.index(p);
         let ring = *self.lattice.ring();
         let cq = c.wrapping_add_signed(ring[dir.index()]);
-        let moore = self.config.motion == MotionModel::Free;
-        // Seeds: the ring modules through which paths could have used `p`, and `q`.
-        let mut seeds = [0usize; 9];
+        let motion = self.config.motion;
+        if self.mover_isolated(c, dir) {
+            return false;
+        }
+        if let Some(decided) = self.window_verdict(c, dir) {
+            if decided && commit {
+                self.lattice.set_code(c, EMPTY_CODE);
+                self.lattice.set_code(cq, MODULE);
+            }
+            return decided;
+        }
+        self.search.calls += 1;
+        let mut after = 1u8 << dir.index();
+        for (k, &off) in ring.iter().enumerate() {
+            if self.lattice.code(c.wrapping_add_signed(off)) == MODULE {
+                after |= 1 << k;
+            }
+        }
+        let required = crate::rules::required_cells(motion, after, 1 << dir.index());
+        // Each ring piece holding a required cell seeds one search with all its cells.
+        let labels = &self.tables.pieces[motion as usize][after as usize];
+        let mut wanted = 0u8;
+        for k in 0..8 {
+            if required & (1 << k) != 0 {
+                wanted |= 1 << labels[k];
+            }
+        }
+        let mut seeds = [(0u8, 0usize); 8];
         let mut n = 0;
         for (k, &off) in ring.iter().enumerate() {
-            if (moore || k % 2 == 0) && self.lattice.code(c.wrapping_add_signed(off)) == MODULE {
-                seeds[n] = c.wrapping_add_signed(off);
+            if labels[k] != 255 && wanted & (1 << labels[k]) != 0 {
+                let group = (wanted & ((1u8 << labels[k]) - 1)).count_ones() as u8;
+                seeds[n] = (group, c.wrapping_add_signed(off));
                 n += 1;
             }
         }
-        seeds[n] = cq;
-        n += 1;
         self.lattice.set_code(c, EMPTY_CODE);
         self.lattice.set_code(cq, MODULE);
+        let moore = motion == MotionModel::Free;
         let steps: &[isize] = if moore { &ring } else { &[ring[0], ring[2], ring[4], ring[6]] };
-        let connected = self.search.connected(&self.lattice, &seeds[..n], steps);
+        let connected = self.search.connected(&self.lattice, &seeds[..n], wanted.count_ones() as usize, steps);
         if !connected || !commit {
             self.lattice.set_code(cq, EMPTY_CODE);
             self.lattice.set_code(c, MODULE);
@@ -395,13 +420,102 @@ impl World {
     }
 }
 
+/// The 5×5 window around a mover as a bit board: rows of 6 bits (5 cells and
+/// a zero pad bit, so that shifting by one never wraps into the next row).
+const WINDOW_ROW: u32 = 6;
+const WINDOW_CELLS: u32 = (1 << 30) - 1;
+/// Bits of the window's outer ring of 16 cells.
+const WINDOW_BORDER: u32 = 0b011111 | (0b010001 << 6) | (0b010001 << 12) | (0b010001 << 18) | (0b011111 << 24);
+
+#[inline]
+fn window_bit(dx: i32, dy: i32) -> u32 {
+    1 << ((dy + 2) as u32 * WINDOW_ROW + (dx + 2) as u32)
+}
+
+impl World {
+    /// Whether the mover, once at `q`, would touch no module at all: none of
+    /// `q`'s neighbours holds a module, apart from `p` which it leaves. Cheap
+    /// (8 loads), and it settles the most common failed move of a loose robot:
+    /// a leaf stepping away from its only neighbour.
+    #[inline]
+    fn mover_isolated(&self, c: usize, dir: Direction) -> bool {
+        let ring = self.lattice.ring();
+        let cq = c.wrapping_add_signed(ring[dir.index()]);
+        ring.iter().all(|&off| {
+            let nb = cq.wrapping_add_signed(off);
+            nb == c || self.lattice.code(nb) != MODULE
+        })
+    }
+
+    /// A second local test, on the 5×5 window around the mover, for moves the
+    /// ring test left open. `Some(true)`: the required pieces meet inside the
+    /// window (connected, by the ring argument with a larger ring).
+    /// `Some(false)`: some required piece lies wholly inside the window and
+    /// touches none of its border cells, so it is a whole component of the
+    /// robot after the move, and it is not the only one (disconnected).
+    /// `None`: undecided; the search decides.
+    fn window_verdict(&self, c: usize, dir: Direction) -> Option<bool> {
+        let width = self.lattice.row_stride();
+        let mut occ = 0u32;
+        for r in 0..5 {
+            // Codes are 0 empty, 1 module, 2 solid: bit 0 is the module bit.
+            let row = self.lattice.row5(c + r * width - 2 * width - 2);
+            let bits =
+                (row[0] & 1) | ((row[1] & 1) << 1) | ((row[2] & 1) << 2) | ((row[3] & 1) << 3) | ((row[4] & 1) << 4);
+            occ |= (bits as u32) << (r as u32 * WINDOW_ROW);
+        }
+        let (qx, qy) = dir.offset();
+        occ = (occ & !window_bit(0, 0)) | window_bit(qx, qy);
+        let moore = self.config.motion == MotionModel::Free;
+        let mut required = window_bit(qx, qy);
+        for d in Direction::ALL {
+            let (dx, dy) = d.offset();
+            if (moore || !d.is_diagonal()) && occ & window_bit(dx, dy) != 0 {
+                required |= window_bit(dx, dy);
+            }
+        }
+        let mut pieces = 0;
+        let mut closed = false;
+        while required != 0 {
+            let mut piece = required & required.wrapping_neg();
+            loop {
+                let h = piece | (piece << 1) | (piece >> 1);
+                let grown = if moore {
+                    h | (h << WINDOW_ROW) | (h >> WINDOW_ROW)
+                } else {
+                    h | (piece << WINDOW_ROW) | (piece >> WINDOW_ROW)
+                } & occ
+                    & WINDOW_CELLS;
+                if grown == piece {
+                    break;
+                }
+                piece = grown;
+            }
+            pieces += 1;
+            closed |= piece & WINDOW_BORDER == 0;
+            required &= !piece;
+        }
+        if pieces == 1 {
+            Some(true)
+        } else if closed {
+            Some(false)
+        } else {
+            None
+        }
+    }
+}
+
 impl Search {
-    /// Whether all `seeds` (module cells) are connected through module cells.
-    /// A breadth-first search grows from every seed in turn, merging searches
-    /// when they meet; it stops as soon as all have merged (connected) or one
-    /// merged piece has nothing left to visit (disconnected). So its cost is
-    /// about the size of the smallest piece, not the robot.
-    fn connected(&mut self, lattice: &Lattice, seeds: &[usize], steps: &[isize]) -> bool {
+    /// Whether the `groups` pieces are connected through module cells; `seeds`
+    /// lists each piece's cells as `(piece, cell)`. A breadth-first search grows
+    /// from every piece in turn, merging searches when they meet; it stops as
+    /// soon as all have merged (connected) or one merged piece has nothing left
+    /// to visit (disconnected). So its cost is about the size of the smallest
+    /// piece, not of the robot.
+    fn connected(&mut self, lattice: &Lattice, seeds: &[(u8, usize)], groups: usize, steps: &[isize]) -> bool {
+        if groups <= 1 {
+            return true;
+        }
         let len = lattice.len();
         if self.stamp.len() != len {
             self.stamp = vec![0; len];
@@ -413,29 +527,24 @@ impl Search {
             self.stamp.fill(0);
             self.epoch = 1;
         }
-        let n = seeds.len();
-        if self.queues.len() < n {
-            self.queues.resize_with(n, Vec::new);
-            self.heads.resize(n, 0);
-            self.parent.resize(n, 0);
+        if self.queues.len() < groups {
+            self.queues.resize_with(groups, Vec::new);
+            self.heads.resize(groups, 0);
+            self.parent.resize(groups, 0);
         }
-        let mut roots = 0;
-        for (k, &s) in seeds.iter().enumerate() {
+        for k in 0..groups {
             self.queues[k].clear();
             self.heads[k] = 0;
             self.parent[k] = k as u8;
-            if self.stamp[s] == self.epoch {
-                let r = self.find(self.label[s] as usize);
-                self.parent[k] = r as u8;
-            } else {
-                self.stamp[s] = self.epoch;
-                self.label[s] = k as u8;
-                self.queues[k].push(s as u32);
-                roots += 1;
-            }
         }
-        while roots > 1 {
-            for k in 0..n {
+        for &(g, s) in seeds {
+            self.stamp[s] = self.epoch;
+            self.label[s] = g;
+            self.queues[g as usize].push(s as u32);
+        }
+        let mut roots = groups;
+        loop {
+            for k in 0..groups {
                 if self.parent[k] as usize != k {
                     continue;
                 }
@@ -470,7 +579,6 @@ impl Search {
                 }
             }
         }
-        true
     }
 
     fn find(&mut self, mut k: usize) -> usize {

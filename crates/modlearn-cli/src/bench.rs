@@ -1,0 +1,86 @@
+//! `modlearn bench`: simulator speed under the random controller.
+
+use anyhow::Result;
+use clap::Args;
+use modlearn_sim::{MotionModel, Pos, RandomController, World, WorldConfig, default_shape, rng_from_seed};
+use std::time::Instant;
+
+/// Flags of `modlearn bench`.
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Module counts to measure, comma-separated
+    #[arg(long, value_delimiter = ',', default_value = "9,100,1000,10000")]
+    pub modules: Vec<usize>,
+    /// Motion models to measure, comma-separated
+    #[arg(long, value_delimiter = ',', default_value = "free,sliding")]
+    pub motion: Vec<MotionModel>,
+    /// Module-actions to run per measurement (each repeat)
+    #[arg(long, default_value_t = 20_000_000)]
+    pub actions: u64,
+    /// Repeats per row; the median is reported
+    #[arg(long, default_value_t = 5)]
+    pub repeats: usize,
+    /// Turns per episode
+    #[arg(long, default_value_t = 50)]
+    pub turns: u32,
+    /// Print a JSON array of rows
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn main(args: BenchArgs) -> Result<()> {
+    anyhow::ensure!(args.repeats > 0 && args.actions > 0, "--repeats and --actions must be positive");
+    let mut rows = Vec::new();
+    for &motion in &args.motion {
+        for &n in &args.modules {
+            anyhow::ensure!(n > 0, "module counts must be positive");
+            let config = WorldConfig { motion, turns: args.turns, ..WorldConfig::default() };
+            let mut world = World::new(config, &[], &default_shape(n, Pos::new(0, 0)))?;
+            let per_episode = n as u64 * args.turns as u64;
+            let episodes = args.actions.div_ceil(per_episode).max(1);
+            let mut rates = Vec::new();
+            let mut searches = 0;
+            for r in 0..args.repeats {
+                let mut rng = rng_from_seed(r as u64 + 1);
+                let before = world.search_calls();
+                let t = Instant::now();
+                let mut sink = 0.0;
+                for _ in 0..episodes {
+                    sink += world.run_episode(&mut RandomController, &mut rng, &mut ()).reward;
+                }
+                let secs = t.elapsed().as_secs_f64();
+                std::hint::black_box(sink);
+                rates.push((episodes * per_episode) as f64 / secs);
+                searches = world.search_calls() - before;
+            }
+            rates.sort_by(|a, b| a.total_cmp(b));
+            let median = rates[rates.len() / 2];
+            let actions = episodes * per_episode;
+            rows.push(serde_json::json!({
+                "motion": motion.name(),
+                "modules": n,
+                "actions_per_sec": median,
+                "ns_per_action": 1e9 / median,
+                "min_actions_per_sec": rates[0],
+                "max_actions_per_sec": rates[rates.len() - 1],
+                "repeats": args.repeats,
+                "actions_per_repeat": actions,
+                "search_fraction": searches as f64 / actions as f64,
+            }));
+            if !args.json {
+                eprintln!(
+                    "{:<8} {:>6} modules: {:>7.2} M actions/s ({:>6.1} ns/action; {:.4}% of actions searched)",
+                    motion.name(),
+                    n,
+                    median / 1e6,
+                    1e9 / median,
+                    100.0 * searches as f64 / actions as f64
+                );
+            }
+        }
+    }
+    if args.json {
+        println!("{}", serde_json::Value::Array(rows));
+    }
+    Ok(())
+}

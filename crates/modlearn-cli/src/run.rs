@@ -1,0 +1,90 @@
+//! `modlearn run`: episodes of a controller, and their reward.
+
+use crate::output::{mean_std, write_atomic};
+use crate::setup::WorldArgs;
+use anyhow::{Context, Result};
+use clap::Args;
+use modlearn_sim::{Controller, RandomController, TraceWriter, percent_of_t, rng_from_seed};
+use std::path::PathBuf;
+
+/// Flags of `modlearn run`.
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// Number of episodes K
+    #[arg(long, short = 'k', default_value_t = 1000)]
+    pub episodes: usize,
+    /// Seed of the run's one random number generator
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Controller: `random` (uniform over the 9 actions)
+    #[arg(long, default_value = "random")]
+    pub controller: String,
+    /// Write the first episode's trace (SPEC section 11, JSON Lines) to FILE
+    #[arg(long, value_name = "FILE")]
+    pub trace: Option<PathBuf>,
+    /// Print the result as one JSON object
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn controller(name: &str) -> Result<Box<dyn Controller>> {
+    match name {
+        "random" => Ok(Box::new(RandomController)),
+        other => anyhow::bail!("unknown controller `{other}` (expected: random)"),
+    }
+}
+
+pub fn main(args: RunArgs) -> Result<()> {
+    anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
+    let resolved = args.world.resolve()?;
+    let mut world = resolved.world()?;
+    let mut ctrl = controller(&args.controller)?;
+    let mut rng = rng_from_seed(args.seed);
+    let mut rewards = Vec::with_capacity(args.episodes);
+    let started = std::time::Instant::now();
+    if let Some(path) = &args.trace {
+        let mut tw = TraceWriter::new(Vec::new());
+        rewards.push(world.run_episode(&mut ctrl, &mut rng, &mut tw).reward);
+        let bytes = tw.finish().context("writing the trace")?;
+        write_atomic(path, &bytes)?;
+    }
+    while rewards.len() < args.episodes {
+        rewards.push(world.run_episode(&mut ctrl, &mut rng, &mut ()).reward);
+    }
+    let wall = started.elapsed().as_secs_f64();
+    let (mean, std) = mean_std(&rewards);
+    let turns = resolved.config.turns;
+    if args.json {
+        let v = serde_json::json!({
+            "episodes": args.episodes,
+            "modules": world.len(),
+            "turns": turns,
+            "motion": resolved.config.motion.name(),
+            "observation": resolved.config.observation.name(),
+            "controller": args.controller,
+            "seed": args.seed,
+            "mean_reward": mean,
+            "std_reward": std,
+            "percent_of_t": percent_of_t(mean, turns),
+            "std_percent_of_t": percent_of_t(std, turns),
+            "wall_seconds": wall,
+        });
+        println!("{v}");
+    } else {
+        println!(
+            "{} episodes of `{}`, {} modules, T = {}, {} motion: reward {:.3} ± {:.3} ({:.1}% ± {:.1}% of T)",
+            args.episodes,
+            args.controller,
+            world.len(),
+            turns,
+            resolved.config.motion,
+            mean,
+            std,
+            percent_of_t(mean, turns),
+            percent_of_t(std, turns)
+        );
+    }
+    Ok(())
+}
