@@ -145,7 +145,7 @@ pub(crate) fn verdict(model: MotionModel, d: &[u8; 8], dir: usize) -> Verdict {
             after
         }
         MotionModel::Sliding => {
-            if dir % 2 == 0 {
+            if dir.is_multiple_of(2) {
                 // A straight move slides along two modules on one side.
                 let left = (dir + 6) % 8;
                 let right = (dir + 2) % 8;

@@ -393,9 +393,9 @@ impl World {
         // Each ring piece holding a required cell seeds one search with all its cells.
         let labels = &self.tables.pieces[motion as usize][after as usize];
         let mut wanted = 0u8;
-        for k in 0..8 {
+        for (k, &label) in labels.iter().enumerate() {
             if required & (1 << k) != 0 {
-                wanted |= 1 << labels[k];
+                wanted |= 1 << label;
             }
         }
         let mut seeds = [(0u8, 0usize); 8];
