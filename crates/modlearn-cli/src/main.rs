@@ -1,9 +1,14 @@
 //! `modlearn`: learn distributed controllers for modular robots.
 
 mod bench;
+mod eval;
 mod output;
+mod policy;
+mod rules;
 mod run;
 mod setup;
+mod show;
+mod train;
 
 use clap::{Parser, Subcommand};
 
@@ -22,6 +27,16 @@ enum Command {
     Run(run::RunArgs),
     /// Measure simulator speed: module-actions per second under the random controller.
     Bench(bench::BenchArgs),
+    /// Learn a controller (GAPS, DGAPS, IGAPS or Q-learning) over one or many seeds.
+    Train(Box<train::TrainArgs>),
+    /// Render an episode (of any controller, or a trace file) as SVG, GIF or an HTML viewer.
+    Show(show::ShowArgs),
+    /// Merge the output folders of a sharded `train --shard I/N` into one.
+    Merge(train::MergeArgs),
+    /// Evaluate a learned policy over fresh episodes.
+    Eval(eval::EvalArgs),
+    /// Print the deterministic rules (argmax θ) of a learned policy as 3×3 pictures.
+    Rules(rules::RulesArgs),
 }
 
 fn main() {
@@ -29,6 +44,11 @@ fn main() {
     let result = match cli.command {
         Command::Run(args) => run::main(args),
         Command::Bench(args) => bench::main(args),
+        Command::Train(args) => train::main(*args),
+        Command::Eval(args) => eval::main(args),
+        Command::Merge(args) => train::merge(args),
+        Command::Show(args) => show::main(args),
+        Command::Rules(args) => rules::main(args),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -4,7 +4,9 @@ use crate::output::{mean_std, write_atomic};
 use crate::setup::WorldArgs;
 use anyhow::{Context, Result};
 use clap::Args;
-use modlearn_sim::{Controller, RandomController, TraceWriter, percent_of_t, rng_from_seed};
+use crate::policy::{CONTROLLERS, controller};
+use crate::setup::Resolved;
+use modlearn_sim::{TraceWriter, percent_of_t, rng_from_seed};
 use std::path::PathBuf;
 
 /// Flags of `modlearn run`.
@@ -18,7 +20,9 @@ pub struct RunArgs {
     /// Seed of the run's one random number generator
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Controller: `random` (uniform over the 9 actions)
+    /// Controller: random (uniform over the 9 actions), hand-fast (fastest
+    /// hand-designed gait), hand-shape (shape-keeping gait), policy:FILE (a
+    /// learned policy, sampled), greedy:FILE (a learned policy, argmax)
     #[arg(long, default_value = "random")]
     pub controller: String,
     /// Write the first episode's trace (SPEC section 11, JSON Lines) to FILE
@@ -29,18 +33,12 @@ pub struct RunArgs {
     pub json: bool,
 }
 
-pub fn controller(name: &str) -> Result<Box<dyn Controller>> {
-    match name {
-        "random" => Ok(Box::new(RandomController)),
-        other => anyhow::bail!("unknown controller `{other}` (expected: random)"),
-    }
-}
-
 pub fn main(args: RunArgs) -> Result<()> {
     anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
     let resolved = args.world.resolve()?;
     let mut world = resolved.world()?;
-    let mut ctrl = controller(&args.controller)?;
+    let mut ctrl = controller(&args.controller, &world)?;
+    let _ = CONTROLLERS;
     let mut rng = rng_from_seed(args.seed);
     let mut rewards = Vec::with_capacity(args.episodes);
     let started = std::time::Instant::now();
@@ -54,12 +52,18 @@ pub fn main(args: RunArgs) -> Result<()> {
         rewards.push(world.run_episode(&mut ctrl, &mut rng, &mut ()).reward);
     }
     let wall = started.elapsed().as_secs_f64();
-    let (mean, std) = mean_std(&rewards);
+    report(&args, &resolved, world.len(), &rewards, wall);
+    Ok(())
+}
+
+/// Prints the reward of a set of episodes, as text or JSON.
+pub fn report(args: &RunArgs, resolved: &Resolved, modules: usize, rewards: &[f64], wall: f64) {
+    let (mean, std) = mean_std(rewards);
     let turns = resolved.config.turns;
     if args.json {
         let v = serde_json::json!({
             "episodes": args.episodes,
-            "modules": world.len(),
+            "modules": modules,
             "turns": turns,
             "motion": resolved.config.motion.name(),
             "observation": resolved.config.observation.name(),
@@ -77,7 +81,7 @@ pub fn main(args: RunArgs) -> Result<()> {
             "{} episodes of `{}`, {} modules, T = {}, {} motion: reward {:.3} ± {:.3} ({:.1}% ± {:.1}% of T)",
             args.episodes,
             args.controller,
-            world.len(),
+            modules,
             turns,
             resolved.config.motion,
             mean,
@@ -86,5 +90,4 @@ pub fn main(args: RunArgs) -> Result<()> {
             percent_of_t(std, turns)
         );
     }
-    Ok(())
 }

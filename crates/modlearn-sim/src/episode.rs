@@ -235,10 +235,13 @@ impl World {
         buf.local.clear();
         buf.local.extend(self.positions().iter().zip(&buf.start_x).map(|(p, &x0)| p.x - x0));
         let reward = (self.sum_x() - start_sum) as f64 / n as f64;
-        let outcome = EpisodeOutcome { reward, local_rewards: &buf.local, turns };
+        // Put the buffers back before the end callbacks, so that an observer
+        // reading `world.local_rewards()` in `episode_end` sees this episode's
+        // rewards (it used to see an empty slice).
+        *self.buffers_mut() = buf;
+        let outcome = EpisodeOutcome { reward, local_rewards: self.local_rewards(), turns };
         controller.end_episode(&outcome);
         observer.episode_end(self, &outcome);
-        *self.buffers_mut() = buf;
         EpisodeSummary { reward, turns }
     }
 

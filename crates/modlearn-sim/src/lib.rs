@@ -29,6 +29,7 @@ mod rule_table;
 mod rules;
 mod scenario;
 mod shape;
+mod stepper;
 mod trace;
 mod world;
 
@@ -43,6 +44,7 @@ pub use random::{SeedableRng, SimRng, below, rng_from_seed, unit};
 pub use rule_table::{RuleTable, observation_picture};
 pub use scenario::{Scenario, ScenarioError, ScenarioProblem};
 pub use shape::{default_dimensions, default_shape};
+pub use stepper::Stepper;
 pub use trace::{TraceWriter, header_line, json_number};
 pub use world::{ModuleId, MoveOutcome, Observation, World};
 

@@ -105,6 +105,8 @@ impl World {
     /// occupies; ids are assigned per episode). The shape is refused if it is
     /// empty, overlaps itself, an obstacle or the ground, or is disconnected
     /// under the motion model's connectivity. A shape that floats falls now.
+    /// Until the first [`World::reset`], module `i` stands on the `i`-th
+    /// start cell.
     pub fn new(config: WorldConfig, obstacles: &[Pos], shape: &[Pos]) -> Result<World, SetupError> {
         validate(config.motion, obstacles, shape)?;
         let (mut xmin, mut xmax, mut ymax) = (i32::MAX, i32::MIN, 0);
@@ -133,7 +135,10 @@ impl World {
         world.place_all();
         world.settle();
         world.start_cells.clone_from(&world.positions);
-        world.clear_all();
+        // The robot stays placed (module `i` on the `i`-th start cell) so that
+        // the lattice agrees with `positions()` before the first `reset`:
+        // clearing it here left a world whose modules could not see or lean
+        // on each other (observe, is_possible, try_move) until reset.
         Ok(world)
     }
 

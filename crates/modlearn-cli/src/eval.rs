@@ -1,0 +1,51 @@
+//! `modlearn eval`: a learned policy's reward over fresh episodes.
+
+use crate::policy::load_policy;
+use crate::run::{RunArgs, report};
+use crate::setup::WorldArgs;
+use anyhow::Result;
+use clap::Args;
+use modlearn_learn::EvalMode;
+use modlearn_sim::rng_from_seed;
+use std::path::PathBuf;
+
+/// Flags of `modlearn eval`.
+#[derive(Args, Debug)]
+pub struct EvalArgs {
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// The policy file (`policy.json` of a `modlearn train` output folder)
+    #[arg(long, value_name = "FILE")]
+    pub policy: PathBuf,
+    /// Act by argmax θ instead of sampling the Boltzmann distribution
+    #[arg(long)]
+    pub greedy: bool,
+    /// Number of episodes K
+    #[arg(long, short = 'k', default_value_t = 1000)]
+    pub episodes: usize,
+    /// Seed
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Print the result as one JSON object
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn main(args: EvalArgs) -> Result<()> {
+    anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
+    let policy = load_policy(&args.policy)?;
+    let mut world_args = args.world.clone();
+    if world_args.observation.is_none() {
+        world_args.observation = Some(policy.observation);
+    }
+    let resolved = world_args.resolve()?;
+    let mut world = resolved.world()?;
+    let mode = if args.greedy { EvalMode::Greedy } else { EvalMode::Stochastic };
+    let mut ctrl = policy.controller(&world, mode)?;
+    let mut rng = rng_from_seed(args.seed);
+    let rewards: Vec<f64> = (0..args.episodes).map(|_| world.run_episode(&mut ctrl, &mut rng, &mut ()).reward).collect();
+    let name = format!("{}{}", if args.greedy { "greedy:" } else { "policy:" }, args.policy.display());
+    let run = RunArgs { world: args.world, episodes: args.episodes, seed: args.seed, controller: name, trace: None, json: args.json };
+    report(&run, &resolved, world.len(), &rewards, 0.0);
+    Ok(())
+}

@@ -1,0 +1,84 @@
+//! `modlearn rules`: the deterministic rules of a learned table, as 3×3 pictures.
+
+use crate::policy::load_policy;
+use anyhow::Result;
+use clap::Args;
+use modlearn_learn::extract_rules;
+use modlearn_sim::{Action, observation_picture};
+use std::path::PathBuf;
+
+/// Flags of `modlearn rules`.
+#[derive(Args, Debug)]
+pub struct RulesArgs {
+    /// The policy file (`policy.json` of a `modlearn train` output folder)
+    pub policy: PathBuf,
+    /// Only rules whose action has at least this probability
+    #[arg(long, default_value_t = 0.0)]
+    pub min_prob: f64,
+    /// Only rules whose action is a move (not NOP)
+    #[arg(long)]
+    pub moving_only: bool,
+    /// Which table of a per-module policy (DGAPS, Q-learning): the module id
+    #[arg(long, default_value_t = 0)]
+    pub table: usize,
+    /// At most this many rules (0 = all)
+    #[arg(long, default_value_t = 0)]
+    pub limit: usize,
+    /// Print the rules as a JSON array
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn main(args: RulesArgs) -> Result<()> {
+    let policy = load_policy(&args.policy)?;
+    let mut rules = extract_rules(&policy, args.table)?;
+    rules.retain(|r| r.probability >= args.min_prob && !(args.moving_only && r.action == Action::Nop));
+    if args.limit > 0 {
+        rules.truncate(args.limit);
+    }
+    if args.json {
+        let v: Vec<_> = rules
+            .iter()
+            .map(|r| {
+                serde_json::json!({
+                    "observation": r.observation.0,
+                    "neighbours": r.observation.digits(policy.observation),
+                    "action": r.action.name(),
+                    "action_index": r.action.index(),
+                    "probability": r.probability,
+                    "visits": r.visits,
+                    "visit_share": r.visit_share,
+                })
+            })
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(());
+    }
+    println!(
+        "{} rules of {} ({} observations; `o` module, `#` obstacle or ground, `.` empty; the centre shows the action)",
+        rules.len(),
+        args.policy.display(),
+        policy.observation
+    );
+    // Print rules side by side, six to a row.
+    for chunk in rules.chunks(6) {
+        let pics: Vec<[String; 3]> =
+            chunk.iter().map(|r| observation_picture(r.observation, policy.observation, Some(r.action))).collect();
+        let mut lines = vec![String::new(); 6];
+        for (r, pic) in chunk.iter().zip(&pics) {
+            let head = format!("o={:<5}", r.observation.0);
+            let tail = [format!("{:<3} p={:.2}", r.action.name(), r.probability), format!("{:.1}% visits", 100.0 * r.visit_share)];
+            lines[0].push_str(&format!("{head:<14}"));
+            for i in 0..3 {
+                lines[i + 1].push_str(&format!("  {}       ", pic[i]));
+            }
+            lines[4].push_str(&format!("{:<14}", tail[0]));
+            lines[5].push_str(&format!("{:<14}", tail[1]));
+        }
+        for l in lines {
+            println!("{}", l.trim_end());
+        }
+        println!();
+    }
+    Ok(())
+}

@@ -1,0 +1,670 @@
+//! `modlearn train`: learn a controller over one or many seeds, in parallel,
+//! with checkpoints, resume, and results written atomically into `--out DIR`.
+
+use crate::output::{mean_std, write_atomic};
+use crate::setup::WorldArgs;
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use modlearn_learn::{
+    Algo, Checkpoint, Exploration, LearnConfig, Mask, ShapeSpec, StageReport, Trainer, WorldSpec,
+};
+use modlearn_sim::{Pos, percent_of_t};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Set by Ctrl-C: every seed writes a checkpoint at its next block and stops.
+pub static STOP: AtomicBool = AtomicBool::new(false);
+
+/// Flags of `modlearn train`. Flags override `--config`, which overrides the defaults.
+#[derive(Args, Debug, Default)]
+pub struct TrainArgs {
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// Learning algorithm: gaps (centralised), dgaps (distributed), igaps
+    /// (incremental GAPS over --schedule), qlearn (distributed Q-learning) [default: gaps]
+    #[arg(long)]
+    pub algo: Option<Algo>,
+    /// Episodes per seed (for igaps: a cap on all stages together) [default: 20000]
+    #[arg(long, short = 'k')]
+    pub episodes: Option<u64>,
+    /// GAPS learning rate α [default: 0.003, chosen by the sweep in docs/learning-defaults.md]
+    #[arg(long)]
+    pub alpha: Option<f64>,
+    /// Boltzmann temperature τ [default: 1]
+    #[arg(long)]
+    pub tau: Option<f64>,
+    /// Action masking: none (the paper's) or illegal (softmax over possible moves) [default: none]
+    #[arg(long)]
+    pub mask: Option<Mask>,
+    /// Q-learning: exploration rate ε of ε-greedy [default: 0.1]
+    #[arg(long)]
+    pub epsilon: Option<f64>,
+    /// Q-learning: discount γ [default: 0.9]
+    #[arg(long)]
+    pub gamma: Option<f64>,
+    /// Q-learning: learning rate [default: 0.1]
+    #[arg(long)]
+    pub q_alpha: Option<f64>,
+    /// Q-learning: exploration rule, epsilon-greedy or boltzmann (at --tau) [default: epsilon-greedy]
+    #[arg(long)]
+    pub exploration: Option<Exploration>,
+    /// IGAPS: robot sizes, strictly increasing, ending at --modules [default: 2,3,...,N]
+    #[arg(long, value_delimiter = ',')]
+    pub schedule: Option<Vec<usize>>,
+    /// IGAPS: episode budget of each stage [default: 10000]
+    #[arg(long)]
+    pub stage_budget: Option<u64>,
+    /// Convergence: block length W in episodes [default: 100]
+    #[arg(long)]
+    pub block: Option<usize>,
+    /// One seed [default: 1]
+    #[arg(long, conflicts_with = "seeds")]
+    pub seed: Option<u64>,
+    /// Several seeds, run in parallel: `1..20` (inclusive), `1..=20`, or `1,5,9`
+    #[arg(long, value_parser = parse_seeds)]
+    pub seeds: Option<Seeds>,
+    /// Worker threads for the seeds (0 = one per core) [default: 0]
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Write a checkpoint every K episodes [default: 1000]
+    #[arg(long)]
+    pub checkpoint_every: Option<u64>,
+    /// TOML config file (sections [world], [learn], [run]); flags override it
+    #[arg(long, value_name = "FILE.toml")]
+    pub config: Option<PathBuf>,
+    /// Output folder [default: results/train-<algo>]
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Continue the stopped run in DIR (its config.toml and checkpoints); other flags are ignored
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["config", "out"])]
+    pub resume: Option<PathBuf>,
+    /// Run only slice I of N of the seed list (0 ≤ I < N; seed k of the list
+    /// goes to slice k mod N), e.g. one Slurm array task each; `modlearn merge`
+    /// joins the slices' folders
+    #[arg(long, value_name = "I/N", value_parser = parse_shard)]
+    pub shard: Option<(usize, usize)>,
+    /// No progress bar
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+    /// Testing aid: behave as if Ctrl-C came once a seed reaches this many episodes
+    #[arg(long, hide = true)]
+    pub stop_after: Option<u64>,
+}
+
+pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("`{s}` is not a shard (write I/N with 0 ≤ I < N, e.g. 0/4)");
+    let (i, n) = s.split_once('/').ok_or_else(bad)?;
+    let i: usize = i.trim().parse().map_err(|_| bad())?;
+    let n: usize = n.trim().parse().map_err(|_| bad())?;
+    if n == 0 || i >= n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
+/// A list of seeds.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Seeds(pub Vec<u64>);
+
+pub fn parse_seeds(s: &str) -> Result<Seeds, String> {
+    let bad = || format!("`{s}` is not a seed list (write `1..20`, `1..=20` or `1,5,9`)");
+    let s = s.trim();
+    if let Some((a, b)) = s.split_once("..") {
+        let b = b.strip_prefix('=').unwrap_or(b);
+        let a: u64 = a.trim().parse().map_err(|_| bad())?;
+        let b: u64 = b.trim().parse().map_err(|_| bad())?;
+        if b < a {
+            return Err(format!("empty seed range `{s}`"));
+        }
+        return Ok(Seeds((a..=b).collect()));
+    }
+    let v: Result<Vec<u64>, _> = s.split(',').map(|x| x.trim().parse::<u64>()).collect();
+    let v = v.map_err(|_| bad())?;
+    if v.is_empty() {
+        return Err(bad());
+    }
+    Ok(Seeds(v))
+}
+
+/// The `[world]` section: the settings, resolved, and where the robot came from.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct WorldSection {
+    pub modules: Option<usize>,
+    pub turns: Option<u32>,
+    pub motion: Option<modlearn_sim::MotionModel>,
+    pub order: Option<modlearn_sim::ModuleOrder>,
+    pub observation: Option<modlearn_sim::ObservationMode>,
+    pub ground: Option<modlearn_sim::GroundMode>,
+    pub scenario: Option<PathBuf>,
+}
+
+/// The `[run]` section.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct RunSection {
+    pub episodes: u64,
+    pub seeds: Vec<u64>,
+    pub threads: usize,
+    pub checkpoint_every: u64,
+    /// `"I/N"` when this folder holds one slice of a sharded seed list.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shard: Option<String>,
+    /// The whole seed list of a sharded run (so `merge` can restore its order).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub all_seeds: Option<Vec<u64>>,
+}
+
+impl Default for RunSection {
+    fn default() -> RunSection {
+        RunSection { episodes: 20_000, seeds: vec![1], threads: 0, checkpoint_every: 1000, shard: None, all_seeds: None }
+    }
+}
+
+/// A config file as the user writes it.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainFile {
+    pub world: WorldSection,
+    pub learn: LearnConfig,
+    pub run: RunSection,
+}
+
+/// The resolved configuration written to `DIR/config.toml`: every value, with
+/// the exact world (obstacles, start cells) so that a resume needs nothing else.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResolvedTrain {
+    pub world: WorldSection,
+    pub learn: LearnConfig,
+    pub run: RunSection,
+    pub spec: WorldSpec,
+}
+
+pub fn load_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    toml::from_str(&text).map_err(|e| {
+        let (line, col) = e
+            .span()
+            .map(|s| {
+                let before = &text[..s.start.min(text.len())];
+                (before.matches('\n').count() + 1, s.start - before.rfind('\n').map(|i| i + 1).unwrap_or(0) + 1)
+            })
+            .unwrap_or((0, 0));
+        anyhow::anyhow!("{}:{line}:{col}: {}", path.display(), e.message())
+    })
+}
+
+impl TrainArgs {
+    /// Flags over file over defaults, then every default made explicit.
+    pub fn resolve(&self) -> Result<ResolvedTrain> {
+        let mut file: TrainFile = match &self.config {
+            Some(p) => load_toml(p)?,
+            None => TrainFile::default(),
+        };
+        let w = &self.world;
+        let fw = &mut file.world;
+        let world_args = WorldArgs {
+            modules: w.modules.or(fw.modules),
+            turns: w.turns.or(fw.turns),
+            motion: w.motion.or(fw.motion),
+            order: w.order.or(fw.order),
+            observation: w.observation.or(fw.observation),
+            ground: w.ground.or(fw.ground),
+            scenario: w.scenario.clone().or(fw.scenario.clone()),
+        };
+        let resolved = world_args.resolve()?;
+        let l = &mut file.learn;
+        if let Some(v) = self.algo {
+            l.algo = v;
+        }
+        if let Some(v) = self.alpha {
+            l.alpha = v;
+        }
+        if let Some(v) = self.tau {
+            l.tau = v;
+        }
+        if let Some(v) = self.mask {
+            l.mask = v;
+        }
+        if let Some(v) = self.epsilon {
+            l.q.epsilon = v;
+        }
+        if let Some(v) = self.gamma {
+            l.q.gamma = v;
+        }
+        if let Some(v) = self.q_alpha {
+            l.q.alpha = v;
+        }
+        if let Some(v) = self.exploration {
+            l.q.exploration = v;
+        }
+        if let Some(v) = &self.schedule {
+            l.schedule = Some(v.clone());
+        }
+        if let Some(v) = self.stage_budget {
+            l.stage_budget = v;
+        }
+        if let Some(v) = self.block {
+            l.convergence.block = v;
+        }
+        let r = &mut file.run;
+        if let Some(v) = self.episodes {
+            r.episodes = v;
+        }
+        if let Some(v) = self.seed {
+            r.seeds = vec![v];
+        }
+        if let Some(Seeds(v)) = &self.seeds {
+            r.seeds = v.clone();
+        }
+        if let Some(v) = self.threads {
+            r.threads = v;
+        }
+        if let Some(v) = self.checkpoint_every {
+            r.checkpoint_every = v;
+        }
+        if let Some((i, n)) = self.shard {
+            let all = std::mem::take(&mut r.seeds);
+            r.seeds = all.iter().enumerate().filter(|(k, _)| k % n == i).map(|(_, &s)| s).collect();
+            anyhow::ensure!(!r.seeds.is_empty(), "shard {i}/{n} of {} seeds is empty", all.len());
+            r.shard = Some(format!("{i}/{n}"));
+            r.all_seeds = Some(all);
+        }
+        anyhow::ensure!(r.episodes > 0, "episodes must be at least 1");
+        anyhow::ensure!(!r.seeds.is_empty(), "no seeds");
+        anyhow::ensure!(r.checkpoint_every > 0, "checkpoint_every must be at least 1");
+        let n = resolved.shape.len();
+        let turns = resolved.config.turns;
+        // Make every default explicit, so config.toml says exactly what ran.
+        l.convergence.epsilon = Some(l.convergence.resolve(turns).epsilon);
+        if l.algo == Algo::Igaps {
+            l.schedule = Some(l.schedule_for(n));
+        }
+        l.validate(n, turns)?;
+        let is_default_shape = world_args.scenario.is_none() || world_args.modules.is_some();
+        let spec = WorldSpec {
+            config: resolved.config,
+            obstacles: resolved.obstacles.clone(),
+            shape: if is_default_shape {
+                let x = resolved.shape.iter().map(|p| p.x).min().unwrap_or(0);
+                ShapeSpec::Default { modules: n, origin: Pos::new(x, 0) }
+            } else {
+                ShapeSpec::Cells(resolved.shape.clone())
+            },
+        };
+        spec.build(None)?;
+        let world = WorldSection {
+            modules: Some(n),
+            turns: Some(turns),
+            motion: Some(resolved.config.motion),
+            order: Some(resolved.config.order),
+            observation: Some(resolved.config.observation),
+            ground: Some(resolved.config.ground),
+            scenario: world_args.scenario,
+        };
+        Ok(ResolvedTrain { world, learn: file.learn, run: file.run, spec })
+    }
+}
+
+/// The per-seed file of a checkpoint: the trainer's state and the wall time so far.
+#[derive(Serialize, Deserialize)]
+struct SeedCheckpoint {
+    wall_seconds: f64,
+    trainer: Checkpoint,
+}
+
+/// One seed's result.
+#[derive(Clone, Debug, Serialize)]
+pub struct SeedRun {
+    pub seed: u64,
+    pub converged: bool,
+    pub verdict: String,
+    pub episodes_to_convergence: Option<u64>,
+    pub final_mean_reward: f64,
+    pub percent_of_t: f64,
+    pub episodes: u64,
+    pub wall_seconds: f64,
+    pub actions_per_sec: f64,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub stages: Vec<StageReport>,
+    #[serde(skip)]
+    pub rewards: Vec<f64>,
+    #[serde(skip)]
+    pub policy: Option<modlearn_learn::PolicyFile>,
+}
+
+enum SeedOutcome {
+    Done(Box<SeedRun>),
+    Interrupted,
+}
+
+fn checkpoint_path(dir: &Path, seed: u64) -> PathBuf {
+    dir.join("checkpoints").join(format!("seed-{seed}.json"))
+}
+
+fn run_seed(cfg: &ResolvedTrain, dir: &Path, seed: u64, bar: &ProgressBar, stop_after: Option<u64>) -> Result<SeedOutcome> {
+    let path = checkpoint_path(dir, seed);
+    let (mut trainer, mut wall) = if path.exists() {
+        let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+        let ck: SeedCheckpoint =
+            serde_json::from_str(&text).with_context(|| format!("corrupt checkpoint {}", path.display()))?;
+        let t = Trainer::resume(&cfg.spec, &cfg.learn, ck.trainer)
+            .with_context(|| format!("cannot resume from {}", path.display()))?;
+        (t, ck.wall_seconds)
+    } else {
+        (Trainer::new(&cfg.spec, &cfg.learn, seed)?, 0.0)
+    };
+    bar.inc(trainer.episodes_done());
+    let total = cfg.run.episodes;
+    let every = cfg.run.checkpoint_every;
+    let block = cfg.learn.convergence.block.max(1) as u64;
+    let mut last_checkpoint = trainer.episodes_done();
+    let actions_before = trainer.actions();
+    let mut compute = 0.0;
+    while trainer.episodes_done() < total && !trainer.is_finished() {
+        let next = (trainer.episodes_done() / block + 1) * block;
+        let t = Instant::now();
+        let mut sum = 0.0;
+        let mut count = 0u64;
+        trainer.run_until(next.min(total), |p| {
+            sum += p.reward;
+            count += 1;
+        });
+        let dt = t.elapsed().as_secs_f64();
+        wall += dt;
+        compute += dt;
+        bar.inc(count);
+        if count > 0 {
+            bar.set_message(format!("seed {seed}: block mean reward {:.2}", sum / count as f64));
+        }
+        if stop_after.is_some_and(|k| trainer.episodes_done() >= k) {
+            STOP.store(true, Ordering::Relaxed);
+        }
+        let stop = STOP.load(Ordering::Relaxed);
+        let done = trainer.episodes_done() >= total || trainer.is_finished();
+        if stop || done || trainer.episodes_done() - last_checkpoint >= every {
+            let ck = SeedCheckpoint { wall_seconds: wall, trainer: trainer.checkpoint() };
+            write_atomic(&path, &serde_json::to_vec(&ck)?)?;
+            last_checkpoint = trainer.episodes_done();
+        }
+        if stop && !done {
+            return Ok(SeedOutcome::Interrupted);
+        }
+    }
+    let report = trainer.convergence();
+    let rewards = trainer.rewards().to_vec();
+    let final_mean = final_mean_reward(&rewards, &cfg.learn);
+    let turns = cfg.spec.config.turns;
+    let actions = trainer.actions() - actions_before;
+    Ok(SeedOutcome::Done(Box::new(SeedRun {
+        seed,
+        converged: report.convergence.is_converged(),
+        verdict: verdict_name(&report.convergence).to_string(),
+        episodes_to_convergence: report.convergence.episodes(),
+        final_mean_reward: final_mean,
+        percent_of_t: percent_of_t(final_mean, turns),
+        episodes: trainer.episodes_done(),
+        wall_seconds: wall,
+        actions_per_sec: if compute > 0.0 { actions as f64 / compute } else { 0.0 },
+        stages: trainer.stages().to_vec(),
+        rewards,
+        policy: Some(trainer.policy()),
+    })))
+}
+
+/// The mean reward of the last `K` blocks of `W` episodes (SPEC section 9's `L`),
+/// or of all episodes if there are fewer.
+pub fn final_mean_reward(rewards: &[f64], learn: &LearnConfig) -> f64 {
+    let n = (learn.convergence.block * learn.convergence.plateau_blocks).min(rewards.len()).max(1);
+    let tail = &rewards[rewards.len().saturating_sub(n)..];
+    tail.iter().sum::<f64>() / tail.len().max(1) as f64
+}
+
+pub fn verdict_name(v: &modlearn_learn::Convergence) -> &'static str {
+    match v {
+        modlearn_learn::Convergence::Converged { .. } => "converged",
+        modlearn_learn::Convergence::DidNotConverge => "did not converge",
+        modlearn_learn::Convergence::DidNotLearn => "did not learn",
+    }
+}
+
+fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
+    let bar = ProgressBar::new(total);
+    if quiet || !std::io::stderr().is_terminal() {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} episodes ({per_sec}, eta {eta}) {msg}")
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+pub fn main(args: TrainArgs) -> Result<()> {
+    let (cfg, dir) = match &args.resume {
+        Some(dir) => {
+            let cfg: ResolvedTrain = load_toml(&dir.join("config.toml"))
+                .with_context(|| format!("{} holds no run to resume", dir.display()))?;
+            (cfg, dir.clone())
+        }
+        None => {
+            let cfg = args.resolve()?;
+            let dir = args.out.clone().unwrap_or_else(|| PathBuf::from(format!("results/train-{}", cfg.learn.algo)));
+            if dir.join("config.toml").exists() {
+                bail!(
+                    "{} already holds a run: continue it with `modlearn train --resume {}`, or choose another --out",
+                    dir.display(),
+                    dir.display()
+                );
+            }
+            write_atomic(&dir.join("config.toml"), toml::to_string(&cfg)?.as_bytes())?;
+            (cfg, dir)
+        }
+    };
+    let _ = ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+        eprintln!("\ninterrupted: writing checkpoints (Ctrl-C again to quit at once)");
+    });
+    let runs = train_seeds(&cfg, &dir, args.quiet, args.stop_after)?;
+    let Some(runs) = runs else {
+        eprintln!("stopped; continue with `modlearn train --resume {}`", dir.display());
+        std::process::exit(130);
+    };
+    write_results(&cfg, &dir, &runs)?;
+    let summary = summary_json(&cfg, &runs);
+    let agg = &summary["aggregate"];
+    println!(
+        "{} {} seed(s): {}/{} converged; final reward {:.2} ± {:.2} ({:.1}% of T); results in {}",
+        cfg.learn.algo,
+        runs.len(),
+        agg["converged"],
+        runs.len(),
+        agg["final_mean_reward"].as_f64().unwrap_or(f64::NAN),
+        agg["final_std_reward"].as_f64().unwrap_or(f64::NAN),
+        agg["percent_of_t"].as_f64().unwrap_or(f64::NAN),
+        dir.display()
+    );
+    Ok(())
+}
+
+/// Runs every seed (in parallel), resuming from checkpoints in `dir` where they
+/// exist. `None` if interrupted.
+pub fn train_seeds(cfg: &ResolvedTrain, dir: &Path, quiet: bool, stop_after: Option<u64>) -> Result<Option<Vec<SeedRun>>> {
+    let bar = progress_bar(cfg.run.episodes * cfg.run.seeds.len() as u64, quiet);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(cfg.run.threads).build()?;
+    let outcomes: Vec<Result<SeedOutcome>> =
+        pool.install(|| cfg.run.seeds.par_iter().map(|&seed| run_seed(cfg, dir, seed, &bar, stop_after)).collect());
+    bar.finish_and_clear();
+    let mut runs = Vec::new();
+    for o in outcomes {
+        match o? {
+            SeedOutcome::Done(r) => runs.push(*r),
+            SeedOutcome::Interrupted => return Ok(None),
+        }
+    }
+    Ok(Some(runs))
+}
+
+/// `curve.csv` rows: per block of `W` episodes, statistics over every episode
+/// of that block in every given seed.
+pub fn curve_csv(runs: &[&SeedRun], block: usize) -> String {
+    let mut out = String::from("episode,mean,std,min,max,seeds\n");
+    let longest = runs.iter().map(|r| r.rewards.len()).max().unwrap_or(0);
+    let mut start = 0;
+    while start < longest {
+        let end = (start + block).min(longest);
+        let mut xs = Vec::new();
+        let mut seeds = 0;
+        for r in runs {
+            if r.rewards.len() > start {
+                xs.extend_from_slice(&r.rewards[start..end.min(r.rewards.len())]);
+                seeds += 1;
+            }
+        }
+        let (m, s) = mean_std(&xs);
+        let min = xs.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        out.push_str(&format!("{end},{m},{s},{min},{max},{seeds}\n"));
+        start = end;
+    }
+    out
+}
+
+pub fn summary_json(cfg: &ResolvedTrain, runs: &[SeedRun]) -> serde_json::Value {
+    let finals: Vec<f64> = runs.iter().map(|r| r.final_mean_reward).collect();
+    let (fm, fs) = mean_std(&finals);
+    let conv: Vec<f64> = runs.iter().filter_map(|r| r.episodes_to_convergence).map(|e| e as f64).collect();
+    let (cm, cs) = mean_std(&conv);
+    let finite = |x: f64| if x.is_finite() { serde_json::json!(x) } else { serde_json::Value::Null };
+    serde_json::json!({
+        "algo": cfg.learn.algo.name(),
+        "modules": cfg.spec.modules(),
+        "turns": cfg.spec.config.turns,
+        "motion": cfg.spec.config.motion.name(),
+        "episodes": cfg.run.episodes,
+        "runs": runs,
+        "aggregate": {
+            "seeds": runs.len(),
+            "converged": conv.len(),
+            "final_mean_reward": finite(fm),
+            "final_std_reward": finite(fs),
+            "percent_of_t": finite(percent_of_t(fm, cfg.spec.config.turns)),
+            "episodes_to_convergence_mean": finite(cm),
+            "episodes_to_convergence_std": finite(cs),
+        }
+    })
+}
+
+fn write_results(cfg: &ResolvedTrain, dir: &Path, runs: &[SeedRun]) -> Result<()> {
+    let block = cfg.learn.convergence.block.max(1);
+    let all: Vec<&SeedRun> = runs.iter().collect();
+    write_atomic(&dir.join("curve.csv"), curve_csv(&all, block).as_bytes())?;
+    for r in runs {
+        write_atomic(&dir.join("curves").join(format!("seed-{}.csv", r.seed)), curve_csv(&[r], block).as_bytes())?;
+        if let Some(p) = &r.policy {
+            write_atomic(&dir.join("policies").join(format!("seed-{}.json", r.seed)), &serde_json::to_vec(p)?)?;
+        }
+    }
+    // The top-level policy is the seed with the best final reward.
+    if let Some(best) = runs.iter().max_by(|a, b| a.final_mean_reward.total_cmp(&b.final_mean_reward))
+        && let Some(p) = &best.policy
+    {
+        write_atomic(&dir.join("policy.json"), &serde_json::to_vec(p)?)?;
+    }
+    let summary = summary_json(cfg, runs);
+    write_atomic(&dir.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    Ok(())
+}
+
+/// Flags of `modlearn merge`.
+#[derive(Args, Debug)]
+pub struct MergeArgs {
+    /// The output folders of the shards (`modlearn train --shard I/N --out DIR`)
+    #[arg(required = true, num_args = 1..)]
+    pub dirs: Vec<PathBuf>,
+    /// Where to write the merged results
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Reads a finished seed back from its folder: rewards from the checkpoint,
+/// the rest from summary.json.
+fn load_seed(dir: &Path, seed: u64, cfg: &ResolvedTrain, summary: &serde_json::Value) -> Result<SeedRun> {
+    let path = checkpoint_path(dir, seed);
+    let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    let ck: SeedCheckpoint = serde_json::from_str(&text).with_context(|| format!("corrupt checkpoint {}", path.display()))?;
+    let trainer = Trainer::resume(&cfg.spec, &cfg.learn, ck.trainer)?;
+    let run = summary["runs"]
+        .as_array()
+        .and_then(|runs| runs.iter().find(|r| r["seed"].as_u64() == Some(seed)))
+        .with_context(|| format!("{}/summary.json has no run for seed {seed}", dir.display()))?;
+    let policy_path = dir.join("policies").join(format!("seed-{seed}.json"));
+    let policy = crate::policy::load_policy(&policy_path)?;
+    let f = |k: &str| run[k].as_f64().unwrap_or(f64::NAN);
+    let report = trainer.convergence();
+    let final_mean = final_mean_reward(trainer.rewards(), &cfg.learn);
+    Ok(SeedRun {
+        seed,
+        converged: report.convergence.is_converged(),
+        verdict: verdict_name(&report.convergence).to_string(),
+        episodes_to_convergence: report.convergence.episodes(),
+        final_mean_reward: final_mean,
+        percent_of_t: percent_of_t(final_mean, cfg.spec.config.turns),
+        episodes: trainer.episodes_done(),
+        wall_seconds: f("wall_seconds"),
+        actions_per_sec: f("actions_per_sec"),
+        stages: trainer.stages().to_vec(),
+        rewards: trainer.rewards().to_vec(),
+        policy: Some(policy),
+    })
+}
+
+pub fn merge(args: MergeArgs) -> Result<()> {
+    let mut base: Option<ResolvedTrain> = None;
+    let mut runs = Vec::new();
+    for dir in &args.dirs {
+        let cfg: ResolvedTrain =
+            load_toml(&dir.join("config.toml")).with_context(|| format!("{} holds no run", dir.display()))?;
+        let summary: serde_json::Value = serde_json::from_slice(
+            &std::fs::read(dir.join("summary.json")).with_context(|| format!("{} has not finished", dir.display()))?,
+        )?;
+        if let Some(b) = &base {
+            let same = b.spec == cfg.spec
+                && toml::to_string(&b.learn)? == toml::to_string(&cfg.learn)?
+                && b.run.episodes == cfg.run.episodes
+                && b.run.all_seeds == cfg.run.all_seeds;
+            anyhow::ensure!(same, "{} was trained with another configuration than {}", dir.display(), args.dirs[0].display());
+        }
+        for &seed in &cfg.run.seeds {
+            anyhow::ensure!(!runs.iter().any(|r: &SeedRun| r.seed == seed), "seed {seed} appears in two shards");
+            runs.push(load_seed(dir, seed, &cfg, &summary)?);
+        }
+        base.get_or_insert(cfg);
+    }
+    let mut cfg = base.context("no folders")?;
+    let order = cfg.run.all_seeds.clone().unwrap_or_else(|| runs.iter().map(|r| r.seed).collect());
+    runs.sort_by_key(|r| order.iter().position(|&s| s == r.seed).unwrap_or(usize::MAX));
+    if let Some(all) = &cfg.run.all_seeds {
+        let have: Vec<u64> = runs.iter().map(|r| r.seed).collect();
+        let missing: Vec<_> = all.iter().filter(|s| !have.contains(s)).collect();
+        if !missing.is_empty() {
+            eprintln!("warning: seeds {missing:?} are in no shard given; the merge covers {} of {} seeds", have.len(), all.len());
+        }
+    }
+    cfg.run.seeds = runs.iter().map(|r| r.seed).collect();
+    cfg.run.shard = None;
+    cfg.run.all_seeds = None;
+    write_atomic(&args.out.join("config.toml"), toml::to_string(&cfg)?.as_bytes())?;
+    write_results(&cfg, &args.out, &runs)?;
+    println!("merged {} seeds from {} folders into {}", runs.len(), args.dirs.len(), args.out.display());
+    Ok(())
+}

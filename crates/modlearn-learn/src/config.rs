@@ -1,0 +1,275 @@
+//! What to learn on and how: [`WorldSpec`] and [`LearnConfig`], both plain
+//! serde structs validated once into clear [`LearnError`]s.
+
+use modlearn_sim::{Pos, World, WorldConfig, default_shape};
+use serde::{Deserialize, Serialize};
+
+use crate::convergence::ConvergenceParams;
+use crate::error::LearnError;
+use crate::policy::Mask;
+use crate::qlearn::QParams;
+
+/// The start shape of a [`WorldSpec`].
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ShapeSpec {
+    /// The SPEC default shape of `modules` modules, bottom-left cell at `origin`.
+    Default {
+        /// `N`.
+        modules: usize,
+        /// The bottom-left cell.
+        origin: Pos,
+    },
+    /// Explicit cells (from a scenario map).
+    Cells(Vec<Pos>),
+}
+
+/// A world to learn in: settings, obstacles and start shape.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct WorldSpec {
+    /// The world's settings.
+    pub config: WorldConfig,
+    /// Obstacle cells.
+    pub obstacles: Vec<Pos>,
+    /// The robot's start shape.
+    pub shape: ShapeSpec,
+}
+
+impl WorldSpec {
+    /// The SPEC default world of `modules` modules, no obstacles, at the origin.
+    pub fn default_with(config: WorldConfig, modules: usize) -> WorldSpec {
+        WorldSpec { config, obstacles: Vec::new(), shape: ShapeSpec::Default { modules, origin: Pos::new(0, 0) } }
+    }
+
+    /// The robot's size `N`.
+    pub fn modules(&self) -> usize {
+        match &self.shape {
+            ShapeSpec::Default { modules, .. } => *modules,
+            ShapeSpec::Cells(cells) => cells.len(),
+        }
+    }
+
+    /// The start cells of a robot of `modules` modules (default: `N`).
+    ///
+    /// IGAPS stages need robots of other sizes: for a default shape they are
+    /// the default shape of that size at the same origin; for explicit cells,
+    /// a size equal to the cells' count gives the cells themselves and any
+    /// other size the default shape of that size whose bottom-left cell is
+    /// the bottom-left corner of the cells' bounding box (the world check then
+    /// rejects it if it overlaps an obstacle).
+    pub fn cells(&self, modules: Option<usize>) -> Vec<Pos> {
+        match &self.shape {
+            ShapeSpec::Default { modules: n, origin } => default_shape(modules.unwrap_or(*n), *origin),
+            ShapeSpec::Cells(cells) => match modules {
+                Some(n) if n != cells.len() => {
+                    let x = cells.iter().map(|p| p.x).min().unwrap_or(0);
+                    let y = cells.iter().map(|p| p.y).min().unwrap_or(0);
+                    default_shape(n, Pos::new(x, y))
+                }
+                _ => cells.clone(),
+            },
+        }
+    }
+
+    /// Builds the world, optionally with another robot size (see [`WorldSpec::cells`]).
+    pub fn build(&self, modules_override: Option<usize>) -> Result<World, LearnError> {
+        Ok(World::new(self.config, &self.obstacles, &self.cells(modules_override))?)
+    }
+}
+
+/// The learning algorithm.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algo {
+    /// Centralised GAPS (one shared table, global reward).
+    #[default]
+    Gaps,
+    /// Distributed GAPS (one table per module, local rewards).
+    Dgaps,
+    /// Incremental GAPS over a size schedule.
+    Igaps,
+    /// Distributed Q-learning.
+    #[serde(rename = "qlearn", alias = "q-learning")]
+    QLearning,
+}
+
+impl Algo {
+    /// Every algorithm.
+    pub const ALL: [Algo; 4] = [Algo::Gaps, Algo::Dgaps, Algo::Igaps, Algo::QLearning];
+
+    /// The config / command-line name (`gaps`, `dgaps`, `igaps`, `qlearn`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Algo::Gaps => "gaps",
+            Algo::Dgaps => "dgaps",
+            Algo::Igaps => "igaps",
+            Algo::QLearning => "qlearn",
+        }
+    }
+
+    /// Whether the algorithm keeps one table per module.
+    pub const fn per_module(self) -> bool {
+        matches!(self, Algo::Dgaps | Algo::QLearning)
+    }
+}
+
+impl std::fmt::Display for Algo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Algo {
+    type Err = LearnError;
+    fn from_str(s: &str) -> Result<Algo, LearnError> {
+        match s {
+            "gaps" => Ok(Algo::Gaps),
+            "dgaps" => Ok(Algo::Dgaps),
+            "igaps" => Ok(Algo::Igaps),
+            "qlearn" | "q-learning" => Ok(Algo::QLearning),
+            _ => Err(LearnError::UnknownName {
+                what: "algorithm",
+                value: s.to_string(),
+                expected: "gaps, dgaps, igaps, qlearn",
+            }),
+        }
+    }
+}
+
+/// The convergence settings of a config; `epsilon = None` means 2% of `T`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ConvergenceConfig {
+    /// Block length `W` (default 100).
+    pub block: usize,
+    /// Blocks in a plateau, `K` (default 10).
+    pub plateau_blocks: usize,
+    /// Absolute tolerance `ε`; `None` = 2% of `T`.
+    pub epsilon: Option<f64>,
+}
+
+impl Default for ConvergenceConfig {
+    fn default() -> ConvergenceConfig {
+        ConvergenceConfig { block: 100, plateau_blocks: 10, epsilon: None }
+    }
+}
+
+impl ConvergenceConfig {
+    /// The concrete parameters for episodes of `turns` turns.
+    pub fn resolve(&self, turns: u32) -> ConvergenceParams {
+        ConvergenceParams {
+            block: self.block,
+            plateau_blocks: self.plateau_blocks,
+            epsilon: self.epsilon.unwrap_or(0.02 * turns as f64),
+        }
+    }
+}
+
+/// The default GAPS learning rate for `N = 9, T = 50` at `τ = 1`, chosen by
+/// the sweep recorded in `docs/learning-defaults.md`.
+pub const DEFAULT_ALPHA: f64 = 0.02;
+
+/// Default episode budget of one IGAPS stage.
+pub const DEFAULT_STAGE_BUDGET: u64 = 10_000;
+
+/// How to learn. `Default` is the paper's algorithm: GAPS, no mask, constant
+/// `α` and `τ`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct LearnConfig {
+    /// The algorithm.
+    pub algo: Algo,
+    /// GAPS / DGAPS / IGAPS learning rate `α > 0`.
+    pub alpha: f64,
+    /// Boltzmann temperature `τ > 0` (also Q-learning's, with Boltzmann exploration).
+    pub tau: f64,
+    /// Action masking.
+    pub mask: Mask,
+    /// IGAPS size schedule, strictly increasing and ending at `N`; `None` = `2, 3, …, N`.
+    pub schedule: Option<Vec<usize>>,
+    /// Episode budget of each IGAPS stage.
+    pub stage_budget: u64,
+    /// Q-learning parameters.
+    pub q: QParams,
+    /// The convergence measure's parameters.
+    pub convergence: ConvergenceConfig,
+}
+
+impl Default for LearnConfig {
+    fn default() -> LearnConfig {
+        LearnConfig {
+            algo: Algo::Gaps,
+            alpha: DEFAULT_ALPHA,
+            tau: 1.0,
+            mask: Mask::None,
+            schedule: None,
+            stage_budget: DEFAULT_STAGE_BUDGET,
+            q: QParams::default(),
+            convergence: ConvergenceConfig::default(),
+        }
+    }
+}
+
+fn positive(name: &'static str, value: f64) -> Result<(), LearnError> {
+    if value > 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(LearnError::BadParameter { name, value, expected: "finite and > 0" })
+    }
+}
+
+fn in_unit(name: &'static str, value: f64, open_low: bool) -> Result<(), LearnError> {
+    let ok = if open_low { value > 0.0 && value <= 1.0 } else { (0.0..=1.0).contains(&value) };
+    if ok {
+        Ok(())
+    } else {
+        Err(LearnError::BadParameter { name, value, expected: if open_low { "in (0, 1]" } else { "in [0, 1]" } })
+    }
+}
+
+impl LearnConfig {
+    /// The IGAPS schedule for a robot of `n` modules: the given one, or `2, 3, …, n`.
+    pub fn schedule_for(&self, n: usize) -> Vec<usize> {
+        match &self.schedule {
+            Some(s) => s.clone(),
+            None if n >= 2 => (2..=n).collect(),
+            None => vec![n],
+        }
+    }
+
+    /// Checks every parameter, for a robot of `modules` modules of episodes of `turns` turns.
+    pub fn validate(&self, modules: usize, turns: u32) -> Result<(), LearnError> {
+        positive("alpha", self.alpha)?;
+        positive("tau", self.tau)?;
+        if self.algo == Algo::QLearning {
+            in_unit("q.alpha", self.q.alpha, true)?;
+            in_unit("q.gamma", self.q.gamma, false)?;
+            in_unit("q.epsilon", self.q.epsilon, false)?;
+        }
+        self.convergence.resolve(turns).validate()?;
+        if self.algo == Algo::Igaps {
+            if self.stage_budget == 0 {
+                return Err(LearnError::BadParameter {
+                    name: "stage_budget",
+                    value: 0.0,
+                    expected: "at least 1 episode",
+                });
+            }
+            let s = self.schedule_for(modules);
+            let bad = |reason: &str| Err(LearnError::BadSchedule { schedule: s.clone(), reason: reason.to_string() });
+            if s.is_empty() {
+                return bad("it is empty");
+            }
+            if s.contains(&0) {
+                return bad("a stage has 0 modules");
+            }
+            if s.windows(2).any(|w| w[1] <= w[0]) {
+                return bad("sizes must strictly increase");
+            }
+            if s.last() != Some(&modules) {
+                return bad(&format!("it must end at the robot's size, {modules}"));
+            }
+        }
+        Ok(())
+    }
+}

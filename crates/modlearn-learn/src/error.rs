@@ -1,0 +1,47 @@
+//! The one error type of this crate.
+
+use modlearn_sim::SetupError;
+
+/// Why a learner, trainer or policy could not be set up. Every bad input is one
+/// of these, never a panic.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum LearnError {
+    /// A name (algorithm, mask, exploration) that is not one of the accepted ones.
+    #[error("unknown {what} `{value}` (expected one of: {expected})")]
+    UnknownName {
+        /// Which setting.
+        what: &'static str,
+        /// The value given.
+        value: String,
+        /// The accepted names.
+        expected: &'static str,
+    },
+    /// A numeric parameter outside its range.
+    #[error("invalid {name} = {value}: {expected}")]
+    BadParameter {
+        /// The parameter's name, as in the config.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// What it must be.
+        expected: &'static str,
+    },
+    /// An IGAPS size schedule that is empty, not strictly increasing, holds a
+    /// zero, or does not end at the robot's size.
+    #[error("invalid IGAPS schedule {schedule:?}: {reason}")]
+    BadSchedule {
+        /// The schedule given.
+        schedule: Vec<usize>,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// The world could not be built.
+    #[error("cannot build the world: {0}")]
+    World(#[from] SetupError),
+    /// A policy file whose contents do not fit together or do not fit the world.
+    #[error("invalid policy: {0}")]
+    BadPolicy(String),
+    /// A checkpoint that does not belong to this world and configuration, or is corrupt.
+    #[error("invalid checkpoint: {0}")]
+    BadCheckpoint(String),
+}

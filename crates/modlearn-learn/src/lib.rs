@@ -1,0 +1,66 @@
+//! Learners for the modlearn world (SPEC v1, sections 8 and 9).
+//!
+//! - [`BoltzmannTable`]: the tabular Boltzmann policy `θ[o][a]` with cached
+//!   rows (no `exp` in the hot loop) and the [`Mask`] option.
+//! - Learners, each a [`modlearn_sim::Controller`] that learns from the
+//!   episodes it is run in: [`Gaps`], [`Dgaps`], [`QLearning`]; IGAPS is a
+//!   schedule of GAPS stages driven by the [`Trainer`].
+//! - [`convergence`]: the convergence measure of SPEC section 9.
+//! - [`Trainer`]: a deterministic, resumable training driver over a
+//!   [`WorldSpec`] and a [`LearnConfig`], with [`Checkpoint`]s and the learned
+//!   [`PolicyFile`], which turns back into a controller for evaluation.
+//! - [`extract_rules`]: the deterministic rules of a learned table.
+//!
+//! This crate knows nothing of files or the command line: everything comes
+//! in and goes out as values (serde-serialisable where it is data).
+//!
+//! ```
+//! use modlearn_learn::{EvalMode, LearnConfig, Trainer, WorldSpec, extract_rules};
+//! use modlearn_sim::{WorldConfig, rng_from_seed};
+//!
+//! let spec = WorldSpec::default_with(WorldConfig::default(), 4);
+//! let mut trainer = Trainer::new(&spec, &LearnConfig::default(), 7)?;
+//! trainer.run(200, |_progress| {});
+//! assert_eq!(trainer.episodes_done(), 200);
+//!
+//! // Checkpoint, resume, and continue exactly as if never stopped.
+//! let mut resumed = Trainer::resume(&spec, &LearnConfig::default(), trainer.checkpoint())?;
+//! trainer.run(50, |_| {});
+//! resumed.run(50, |_| {});
+//! assert_eq!(trainer.rewards(), resumed.rewards());
+//!
+//! // Evaluate the learned policy greedily and extract its rules.
+//! let policy = trainer.policy();
+//! let mut world = spec.build(None)?;
+//! let mut controller = policy.controller(&world, EvalMode::Greedy)?;
+//! let summary = world.run_episode(&mut controller, &mut rng_from_seed(1), &mut ());
+//! assert!(summary.reward <= 50.0);
+//! let rules = extract_rules(&policy, 0)?;
+//! assert!(!rules.is_empty());
+//! # Ok::<(), modlearn_learn::LearnError>(())
+//! ```
+#![warn(missing_docs)]
+// Loops over the nine action indices read best as index loops over parallel arrays.
+#![allow(clippy::needless_range_loop)]
+
+mod config;
+mod convergence;
+mod error;
+mod gaps;
+mod policy;
+mod policy_file;
+mod qlearn;
+mod rules;
+mod trainer;
+
+pub use config::{Algo, ConvergenceConfig, DEFAULT_ALPHA, DEFAULT_STAGE_BUDGET, LearnConfig, ShapeSpec, WorldSpec};
+pub use convergence::{
+    Convergence, ConvergenceParams, ConvergenceReport, block_means, convergence, is_plateau, plateau_at_end,
+};
+pub use error::LearnError;
+pub use gaps::{Dgaps, DgapsReward, Gaps};
+pub use policy::{BoltzmannTable, Mask, softmax};
+pub use policy_file::{EvalMode, POLICY_FORMAT, POLICY_VERSION, PolicyController, PolicyFile, PolicyTable, TableKind};
+pub use qlearn::{Exploration, QLearning, QParams};
+pub use rules::{ExtractedRule, extract_rules, rules_to_table};
+pub use trainer::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, Checkpoint, Progress, StageReport, Trainer};

@@ -1,0 +1,445 @@
+//! The tabular Boltzmann policy (SPEC section 8) with cached rows.
+
+use modlearn_sim::{Action, ActionSet, NUM_ACTIONS, SimRng, unit};
+use serde::{Deserialize, Serialize};
+
+use crate::error::LearnError;
+
+/// Which actions the softmax is taken over (SPEC section 8, option `mask`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mask {
+    /// All nine actions (the paper's setting).
+    #[default]
+    None,
+    /// Only the actions physically possible at that moment (`Nop` always is).
+    Illegal,
+}
+
+impl Mask {
+    /// The SPEC name (`none`, `illegal`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Mask::None => "none",
+            Mask::Illegal => "illegal",
+        }
+    }
+}
+
+impl std::fmt::Display for Mask {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Mask {
+    type Err = LearnError;
+    fn from_str(s: &str) -> Result<Mask, LearnError> {
+        match s {
+            "none" => Ok(Mask::None),
+            "illegal" => Ok(Mask::Illegal),
+            _ => Err(LearnError::UnknownName { what: "mask", value: s.to_string(), expected: "none, illegal" }),
+        }
+    }
+}
+
+/// A row's weights `w_a = exp((θ_a − max θ)/τ)`. The largest weight is
+/// exactly 1, so their sum lies in `[1, 9]` and never overflows or underflows.
+#[inline]
+fn weights(theta: &[f64; NUM_ACTIONS], inv_tau: f64) -> [f64; NUM_ACTIONS] {
+    let max = theta.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    exp_nonpositive_n(theta.map(|t| (t - max) * inv_tau))
+}
+
+/// Running sums of weights.
+#[inline]
+fn running_sums(w: &[f64; NUM_ACTIONS]) -> [f64; NUM_ACTIONS] {
+    let mut c = [0.0; NUM_ACTIONS];
+    let mut sum = 0.0;
+    for a in 0..NUM_ACTIONS {
+        sum += w[a];
+        c[a] = sum;
+    }
+    c
+}
+
+/// The action whose interval of the running sums `c` holds `target ∈ [0, total)`.
+#[inline]
+fn pick(c: &[f64; NUM_ACTIONS], target: f64) -> usize {
+    // Counting the running sums at or below the target finds the first one
+    // above it: branch-free over eight comparisons. An action of zero weight
+    // has the same sum as the one before, so it is always counted past; the
+    // action found has `c[a] > target ≥ c[a-1]`, a positive weight, unless
+    // rounding put `target` on the total itself (then take the last action
+    // of positive weight).
+    let mut a = 0;
+    for s in &c[..NUM_ACTIONS - 1] {
+        a += usize::from(target >= *s);
+    }
+    if target < c[NUM_ACTIONS - 1] { a } else { last_positive(c) }
+}
+
+#[cold]
+fn last_positive(c: &[f64; NUM_ACTIONS]) -> usize {
+    (1..NUM_ACTIONS).rev().find(|&a| c[a] > c[a - 1]).unwrap_or(0)
+}
+
+/// A table of Boltzmann policy parameters `θ[o][a]` (9 actions) at temperature
+/// `τ`: `π(a|o) = exp(θ[o][a]/τ) / Σ exp(θ[o][a']/τ)`, computed stably (the row
+/// maximum is subtracted first).
+///
+/// Each row's distribution is cached and recomputed only when that row's `θ`
+/// changed (lazily, at its next use), so sampling costs one uniform draw and a
+/// scan of nine running sums: no `exp` in the hot loop. The running sums are
+/// kept apart from the weights so that the sampling path touches one compact
+/// array (18 KB for 256 observations, which stays in the L1 cache).
+#[derive(Clone, Debug)]
+pub struct BoltzmannTable {
+    tau: f64,
+    inv_tau: f64,
+    theta: Vec<[f64; NUM_ACTIONS]>,
+    cumulative: Vec<[f64; NUM_ACTIONS]>,
+    weight: Vec<[f64; NUM_ACTIONS]>,
+    dirty: Vec<bool>,
+}
+
+impl PartialEq for BoltzmannTable {
+    /// Tables are equal when their temperature and parameters are (the cache is derived).
+    fn eq(&self, other: &BoltzmannTable) -> bool {
+        self.tau == other.tau && self.theta == other.theta
+    }
+}
+
+impl BoltzmannTable {
+    /// A table of `obs_size` rows, all `θ = 0` (uniform policy).
+    pub fn new(obs_size: usize, tau: f64) -> BoltzmannTable {
+        BoltzmannTable::from_theta(vec![[0.0; NUM_ACTIONS]; obs_size], tau)
+    }
+
+    /// A table with the given parameters.
+    pub fn from_theta(theta: Vec<[f64; NUM_ACTIONS]>, tau: f64) -> BoltzmannTable {
+        let n = theta.len();
+        BoltzmannTable {
+            tau,
+            inv_tau: 1.0 / tau,
+            theta,
+            cumulative: vec![[0.0; NUM_ACTIONS]; n],
+            weight: vec![[0.0; NUM_ACTIONS]; n],
+            dirty: vec![true; n],
+        }
+    }
+
+    /// The number of observations (rows).
+    pub fn obs_size(&self) -> usize {
+        self.theta.len()
+    }
+
+    /// The temperature `τ`.
+    pub fn tau(&self) -> f64 {
+        self.tau
+    }
+
+    /// All parameters, row by row.
+    pub fn theta(&self) -> &[[f64; NUM_ACTIONS]] {
+        &self.theta
+    }
+
+    /// One row of parameters.
+    pub fn row(&self, o: usize) -> &[f64; NUM_ACTIONS] {
+        &self.theta[o]
+    }
+
+    /// Sets one row's parameters.
+    pub fn set_row(&mut self, o: usize, theta: [f64; NUM_ACTIONS]) {
+        self.theta[o] = theta;
+        self.dirty[o] = true;
+    }
+
+    /// Adds `delta[a]` to `θ[o][a]` for every action.
+    #[inline]
+    pub fn add_row(&mut self, o: usize, delta: &[f64; NUM_ACTIONS]) {
+        let row = &mut self.theta[o];
+        for a in 0..NUM_ACTIONS {
+            row[a] += delta[a];
+        }
+        self.dirty[o] = true;
+    }
+
+    /// Brings row `o`'s cache up to date.
+    #[inline]
+    fn refresh(&mut self, o: usize) {
+        if self.dirty[o] {
+            self.recompute(o);
+        }
+    }
+
+    #[inline(never)]
+    fn recompute(&mut self, o: usize) {
+        let w = weights(&self.theta[o], self.inv_tau);
+        self.cumulative[o] = running_sums(&w);
+        self.weight[o] = w;
+        self.dirty[o] = false;
+    }
+
+    /// `π(·|o)`, summing to 1.
+    pub fn probabilities(&mut self, o: usize) -> [f64; NUM_ACTIONS] {
+        self.refresh(o);
+        let total = self.cumulative[o][NUM_ACTIONS - 1];
+        self.weight[o].map(|w| w / total)
+    }
+
+    /// The masked distribution over `legal` (which must contain `Nop`):
+    /// 0 for illegal actions, renormalised over the legal ones.
+    pub fn masked_probabilities(&mut self, o: usize, legal: ActionSet) -> [f64; NUM_ACTIONS] {
+        self.refresh(o);
+        masked(&self.weight[o], &self.theta[o], self.inv_tau, legal)
+    }
+
+    /// Samples `a ~ π(·|o)` with one uniform draw.
+    #[inline]
+    pub fn sample(&mut self, o: usize, rng: &mut SimRng) -> Action {
+        let u = unit(rng);
+        self.refresh(o);
+        let c = &self.cumulative[o];
+        Action::ALL[pick(c, u * c[NUM_ACTIONS - 1])]
+    }
+
+    /// Samples from the masked distribution over `legal` with one uniform draw,
+    /// and returns that distribution too (for the masked gradient).
+    #[inline]
+    pub fn sample_masked(&mut self, o: usize, legal: ActionSet, rng: &mut SimRng) -> (Action, [f64; NUM_ACTIONS]) {
+        let u = unit(rng);
+        let p = self.masked_probabilities(o, legal);
+        (Action::ALL[pick_probabilities(&p, u)], p)
+    }
+
+    /// The action of largest `θ[o][·]` (ties: the lowest index).
+    pub fn greedy(&self, o: usize) -> Action {
+        Action::ALL[argmax(&self.theta[o], ActionSet::ALL)]
+    }
+
+    /// The legal action of largest `θ[o][·]` (ties: the lowest index).
+    pub fn greedy_masked(&self, o: usize, legal: ActionSet) -> Action {
+        Action::ALL[argmax(&self.theta[o], legal)]
+    }
+}
+
+/// The masked distribution from a row's cached weights. If every legal weight
+/// is tiny (the row's maximum is an illegal action far above the legal ones),
+/// the weights are recomputed relative to the legal maximum instead, so the
+/// result stays exact for any `θ`.
+fn masked(weight: &[f64; NUM_ACTIONS], theta: &[f64; NUM_ACTIONS], inv_tau: f64, legal: ActionSet) -> [f64; NUM_ACTIONS] {
+    let mut p = [0.0; NUM_ACTIONS];
+    let mut total = 0.0;
+    for a in 0..NUM_ACTIONS {
+        if legal.contains(Action::ALL[a]) {
+            p[a] = weight[a];
+            total += p[a];
+        }
+    }
+    if total < 1e-200 {
+        let max = (0..NUM_ACTIONS)
+            .filter(|&a| legal.contains(Action::ALL[a]))
+            .map(|a| theta[a])
+            .fold(f64::NEG_INFINITY, f64::max);
+        total = 0.0;
+        for a in 0..NUM_ACTIONS {
+            if legal.contains(Action::ALL[a]) {
+                p[a] = exp_nonpositive((theta[a] - max) * inv_tau);
+                total += p[a];
+            }
+        }
+    }
+    for x in &mut p {
+        *x /= total;
+    }
+    p
+}
+
+/// `e^x` for `x ≤ 0` (`NaN` is not expected), in plain IEEE arithmetic, by
+/// fdlibm's method (`e_exp.c`, error below 1 ulp): range reduction
+/// `x = k ln 2 + r` with `|r| ≤ ln 2 / 2`, a rational approximation of `e^r`
+/// (a degree-5 polynomial in `r²` and one division), then scaling by `2^k`
+/// through the exponent bits. Results below `e^-708` are flushed to 0 (next
+/// to the row maximum's weight 1 they are nothing).
+///
+/// Why not `f64::exp`: that calls the platform's libm, whose last bit may
+/// differ between systems, and SPEC section 10 wants the same trajectories on
+/// every machine; this uses only `+ − × ÷` and bit moves, which IEEE 754 fixes
+/// exactly (Rust never fuses them). Written lane-wise over arrays, without
+/// branches, it is vectorised by the compiler and costs less than the calls.
+#[inline]
+pub(crate) fn exp_nonpositive_n<const L: usize>(x: [f64; L]) -> [f64; L] {
+    const LOG2E: f64 = std::f64::consts::LOG2_E;
+    // fdlibm's split of ln 2: `k * LN2_HI` is exact for |k| < 2^20.
+    const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
+    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+    const TAYLOR: [f64; 12] = [
+        1.0 / 39_916_800.0,
+        1.0 / 3_628_800.0,
+        1.0 / 362_880.0,
+        1.0 / 40_320.0,
+        1.0 / 5_040.0,
+        1.0 / 720.0,
+        1.0 / 120.0,
+        1.0 / 24.0,
+        1.0 / 6.0,
+        0.5,
+        1.0,
+        1.0,
+    ];
+    // Adding 1.5 · 2^52 rounds to an integer, which then sits in the low mantissa bits.
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    // One loop per step, so that each is a plain lane-wise loop the
+    // compiler vectorises.
+    let xc = x.map(|v| v.max(-708.0));
+    let t = xc.map(|v| v * LOG2E + ROUND);
+    let mut hi = [0.0; L];
+    let mut lo = [0.0; L];
+    for i in 0..L {
+        let k = t[i] - ROUND;
+        hi[i] = xc[i] - k * LN2_HI;
+        lo[i] = k * LN2_LO;
+    }
+    let mut r = [0.0; L];
+    for i in 0..L {
+        r[i] = hi[i] - lo[i];
+    }
+    // Horner form of Σ_{n ≤ 12} r^n / n! (truncation below 2e-16 relative).
+    let mut y = [1.0 / 479_001_600.0; L];
+    for c in TAYLOR {
+        for i in 0..L {
+            y[i] = y[i] * r[i] + c;
+        }
+    }
+    let mut out = [0.0; L];
+    for i in 0..L {
+        let ki = (t[i].to_bits() as i64).wrapping_sub(ROUND.to_bits() as i64);
+        let scale = f64::from_bits((ki.wrapping_add(1023) as u64) << 52);
+        let flush = x[i] < -708.0;
+        out[i] = if flush { 0.0 } else { y[i] * scale };
+    }
+    out
+}
+
+/// `e^x` for one `x ≤ 0` (see [`exp_nonpositive_n`]).
+#[inline]
+pub(crate) fn exp_nonpositive(x: f64) -> f64 {
+    exp_nonpositive_n([x])[0]
+}
+
+/// Picks from a probability vector with `u ∈ [0, 1)`; zero-probability
+/// entries are never picked.
+#[inline]
+pub(crate) fn pick_probabilities(p: &[f64; NUM_ACTIONS], u: f64) -> usize {
+    let mut sum = 0.0;
+    let mut last = NUM_ACTIONS - 1;
+    for (a, &pa) in p.iter().enumerate() {
+        if pa > 0.0 {
+            sum += pa;
+            last = a;
+            if u < sum {
+                return a;
+            }
+        }
+    }
+    last
+}
+
+/// Index of the largest value among `allowed` (ties: the lowest index).
+pub(crate) fn argmax(v: &[f64; NUM_ACTIONS], allowed: ActionSet) -> usize {
+    let mut best = Action::Nop.index();
+    let mut best_v = f64::NEG_INFINITY;
+    for a in 0..NUM_ACTIONS {
+        if allowed.contains(Action::ALL[a]) && v[a] > best_v {
+            best = a;
+            best_v = v[a];
+        }
+    }
+    best
+}
+
+/// The softmax of one row at temperature `tau` (stable: the maximum is subtracted).
+pub fn softmax(theta: &[f64; NUM_ACTIONS], tau: f64) -> [f64; NUM_ACTIONS] {
+    let w = weights(theta, 1.0 / tau);
+    let total = running_sums(&w)[NUM_ACTIONS - 1];
+    w.map(|w| w / total)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use modlearn_sim::rng_from_seed;
+
+    #[test]
+    fn softmax_is_finite_and_normalised_for_huge_parameters() {
+        let rows = [
+            [1e6, -1e6, 0.0, 1e6, -1e6, 3.0, 0.0, 0.0, -5.0],
+            [-1e6; 9],
+            [1e6; 9],
+            [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1e6],
+            [-1e6, 1e6 - 1.0, -1e6, 1e6, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ];
+        for tau in [0.01, 1.0, 100.0] {
+            for r in &rows {
+                let p = softmax(r, tau);
+                assert!(p.iter().all(|x| x.is_finite() && *x >= 0.0), "{p:?}");
+                assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-12, "{p:?}");
+                let mut t = BoltzmannTable::from_theta(vec![*r], tau);
+                let mut rng = rng_from_seed(1);
+                for _ in 0..100 {
+                    let a = t.sample(0, &mut rng);
+                    assert!(p[a.index()] > 0.0);
+                }
+                // Masked to Nop and S only, while the maximum may be elsewhere.
+                let legal = ActionSet::EMPTY.with(Action::Nop).with(Action::S);
+                let q = t.masked_probabilities(0, legal);
+                assert!(q.iter().all(|x| x.is_finite()), "{q:?}");
+                assert!((q.iter().sum::<f64>() - 1.0).abs() < 1e-12, "{q:?}");
+                assert!(q.iter().enumerate().all(|(a, &x)| x == 0.0 || a == 4 || a == 8));
+            }
+        }
+    }
+
+    #[test]
+    fn exp_matches_the_library_exp() {
+        let mut x = 0.0f64;
+        while x > -720.0 {
+            let (got, want) = (exp_nonpositive(x), x.exp());
+            if x >= -708.0 {
+                assert!((got - want).abs() <= 4e-16 * want, "exp({x}) = {got}, expected {want}");
+            } else {
+                assert_eq!(got, 0.0);
+            }
+            x -= 0.001_234_567;
+        }
+        assert_eq!(exp_nonpositive(0.0), 1.0);
+        assert_eq!(exp_nonpositive(f64::NEG_INFINITY), 0.0);
+    }
+
+    #[test]
+    fn sampling_follows_the_distribution() {
+        let theta = [0.0, 1.0, 2.0, 0.0, -1.0, 0.0, 0.5, 0.0, 1.5];
+        let p = softmax(&theta, 1.0);
+        let mut t = BoltzmannTable::from_theta(vec![theta], 1.0);
+        let mut rng = rng_from_seed(3);
+        let n = 200_000;
+        let mut counts = [0usize; 9];
+        for _ in 0..n {
+            counts[t.sample(0, &mut rng).index()] += 1;
+        }
+        for a in 0..9 {
+            let f = counts[a] as f64 / n as f64;
+            assert!((f - p[a]).abs() < 0.005, "action {a}: {f} vs {}", p[a]);
+        }
+    }
+
+    #[test]
+    fn cache_follows_parameter_changes() {
+        let mut t = BoltzmannTable::new(2, 1.0);
+        assert_eq!(t.probabilities(0), [1.0 / 9.0; 9]);
+        t.add_row(0, &[0.0, 0.0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        assert_eq!(t.probabilities(0), softmax(t.row(0), 1.0));
+        assert_eq!(t.probabilities(1), [1.0 / 9.0; 9]);
+    }
+}

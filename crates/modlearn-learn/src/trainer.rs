@@ -1,0 +1,535 @@
+//! The training driver: deterministic given `(spec, config, seed)`, resumable
+//! from a [`Checkpoint`] with bit-identical results.
+
+use modlearn_sim::{NUM_ACTIONS, ObservationMode, SimRng, World, rng_from_seed};
+use serde::{Deserialize, Serialize};
+
+use crate::config::{Algo, LearnConfig, WorldSpec};
+use crate::convergence::{Convergence, ConvergenceParams, ConvergenceReport, block_means, convergence, plateau_at_end};
+use crate::error::LearnError;
+use crate::gaps::{Dgaps, Gaps};
+use crate::policy::BoltzmannTable;
+use crate::policy_file::{POLICY_FORMAT, POLICY_VERSION, PolicyFile, PolicyTable, TableKind};
+use crate::qlearn::QLearning;
+
+/// What the progress callback sees after every episode.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Progress {
+    /// Episodes done so far, this one included (over all IGAPS stages).
+    pub episode: u64,
+    /// This episode's global reward `R`.
+    pub reward: f64,
+    /// The robot's size in this episode.
+    pub modules: usize,
+    /// The IGAPS stage (from 0), if IGAPS.
+    pub stage: Option<usize>,
+    /// Module-actions executed so far.
+    pub actions: u64,
+}
+
+/// One IGAPS stage: a GAPS run on a robot of `modules` modules, started from
+/// the previous stage's parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StageReport {
+    /// The robot's size.
+    pub modules: usize,
+    /// The global episode index at which the stage started.
+    pub start_episode: u64,
+    /// Episodes run in the stage so far.
+    pub episodes: u64,
+    /// Whether the stage is over (by its plateau rule or its budget).
+    pub ended: bool,
+    /// Whether it ended by the online plateau rule (SPEC section 9).
+    pub converged: bool,
+    /// Episodes from the stage's first to the first block of the plateau that
+    /// ended it, `W · (i − 1)`; `None` if it did not converge.
+    pub episodes_to_convergence: Option<u64>,
+    /// The same counted from the run's first episode (all previous stages'
+    /// episodes included): IGAPS's cumulative episodes to convergence.
+    pub cumulative_episodes_to_convergence: Option<u64>,
+    /// The mean of the plateau's `K` blocks, if it converged.
+    pub plateau_mean: Option<f64>,
+}
+
+#[derive(Clone, Debug)]
+enum Learner {
+    Gaps(Gaps),
+    Dgaps(Dgaps),
+    Q(QLearning),
+}
+
+#[derive(Clone, Debug)]
+struct Igaps {
+    schedule: Vec<usize>,
+    stages: Vec<StageReport>,
+    block_means: Vec<f64>,
+    finished: bool,
+}
+
+/// Drives one learner over episodes of one world; a pure function of
+/// `(spec, config, seed)`: all randomness comes from one [`SimRng`] seeded
+/// with `rng_from_seed(seed)`.
+///
+/// [`Trainer::run`] can be called repeatedly; a [`Trainer::checkpoint`] taken
+/// between calls and given to [`Trainer::resume`] continues exactly as an
+/// uninterrupted run would.
+#[derive(Clone, Debug)]
+pub struct Trainer {
+    spec: WorldSpec,
+    config: LearnConfig,
+    params: ConvergenceParams,
+    seed: u64,
+    world: World,
+    rng: SimRng,
+    learner: Learner,
+    rewards: Vec<f64>,
+    actions: u64,
+    igaps: Option<Igaps>,
+}
+
+/// Everything a [`Trainer`] needs to continue: parameters, RNG state,
+/// counters, reward history and IGAPS stage state. Floating-point parameters
+/// and rewards are stored as their IEEE bit patterns (`u64`), so that any
+/// serde format restores them exactly (use a format with full `u64` range,
+/// such as JSON).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// Always [`CHECKPOINT_FORMAT`].
+    pub format: String,
+    /// Always [`CHECKPOINT_VERSION`].
+    pub version: u32,
+    /// The run's seed.
+    pub seed: u64,
+    /// The world it was trained on.
+    pub spec: WorldSpec,
+    /// The configuration.
+    pub config: LearnConfig,
+    /// Episodes done.
+    pub episodes_done: u64,
+    /// Module-actions done.
+    pub actions: u64,
+    /// The generator's state.
+    pub rng: SimRng,
+    /// Every episode's global reward, as `f64::to_bits`.
+    pub reward_bits: Vec<u64>,
+    /// The tables (one, or one per module), each row as `f64::to_bits`.
+    pub table_bits: Vec<Vec<[u64; NUM_ACTIONS]>>,
+    /// Cumulative visits per observation, one list per table.
+    pub visits: Vec<Vec<u64>>,
+    /// IGAPS stages so far (empty for other algorithms).
+    pub stages: Vec<StageReport>,
+    /// Whether IGAPS has finished its last stage.
+    pub finished: bool,
+}
+
+/// The `format` tag of a [`Checkpoint`].
+pub const CHECKPOINT_FORMAT: &str = "modlearn-checkpoint";
+/// The current checkpoint version.
+pub const CHECKPOINT_VERSION: u32 = 1;
+
+fn bad(msg: impl Into<String>) -> LearnError {
+    LearnError::BadCheckpoint(msg.into())
+}
+
+impl Trainer {
+    /// A fresh run. Fails with a clear error on a bad configuration or world.
+    pub fn new(spec: &WorldSpec, config: &LearnConfig, seed: u64) -> Result<Trainer, LearnError> {
+        let n = spec.modules();
+        config.validate(n, spec.config.turns)?;
+        let params = config.convergence.resolve(spec.config.turns);
+        let obs = spec.config.observation.size();
+        let (world, learner, igaps) = match config.algo {
+            Algo::Gaps => {
+                (spec.build(None)?, Learner::Gaps(Gaps::new(obs, config.alpha, config.tau, config.mask)), None)
+            }
+            Algo::Dgaps => {
+                (spec.build(None)?, Learner::Dgaps(Dgaps::new(n, obs, config.alpha, config.tau, config.mask)), None)
+            }
+            Algo::QLearning => {
+                (spec.build(None)?, Learner::Q(QLearning::new(n, obs, config.q, config.tau, config.mask)), None)
+            }
+            Algo::Igaps => {
+                let schedule = config.schedule_for(n);
+                // Build every stage's world now, so a bad stage fails before training.
+                for &m in &schedule {
+                    spec.build(Some(m))?;
+                }
+                let world = spec.build(Some(schedule[0]))?;
+                let stage = new_stage(schedule[0], 0);
+                let igaps = Igaps { schedule, stages: vec![stage], block_means: Vec::new(), finished: false };
+                (world, Learner::Gaps(Gaps::new(obs, config.alpha, config.tau, config.mask)), Some(igaps))
+            }
+        };
+        Ok(Trainer {
+            spec: spec.clone(),
+            config: config.clone(),
+            params,
+            seed,
+            world,
+            rng: rng_from_seed(seed),
+            learner,
+            rewards: Vec::new(),
+            actions: 0,
+            igaps,
+        })
+    }
+
+    /// The world spec.
+    pub fn spec(&self) -> &WorldSpec {
+        &self.spec
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &LearnConfig {
+        &self.config
+    }
+
+    /// The seed.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// The resolved convergence parameters.
+    pub fn convergence_params(&self) -> ConvergenceParams {
+        self.params
+    }
+
+    /// The world of the current episode (for IGAPS, of the current stage).
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// Episodes done.
+    pub fn episodes_done(&self) -> u64 {
+        self.rewards.len() as u64
+    }
+
+    /// Every episode's global reward `R`, in order (for IGAPS, of whichever
+    /// robot size the episode ran with: see [`Trainer::stages`]).
+    pub fn rewards(&self) -> &[f64] {
+        &self.rewards
+    }
+
+    /// Module-actions executed.
+    pub fn actions(&self) -> u64 {
+        self.actions
+    }
+
+    /// The IGAPS stages so far, the current one last (empty for other algorithms).
+    pub fn stages(&self) -> &[StageReport] {
+        self.igaps.as_ref().map_or(&[], |g| &g.stages)
+    }
+
+    /// Whether training can go on: false only once IGAPS's last stage ended.
+    pub fn is_finished(&self) -> bool {
+        self.igaps.as_ref().is_some_and(|g| g.finished)
+    }
+
+    /// Runs up to `episodes` more episodes (fewer if IGAPS finishes) and
+    /// returns how many ran. `on_episode` is called after each.
+    pub fn run(&mut self, episodes: u64, mut on_episode: impl FnMut(&Progress)) -> u64 {
+        let mut done = 0;
+        while done < episodes && !self.is_finished() {
+            let progress = self.episode();
+            done += 1;
+            on_episode(&progress);
+        }
+        done
+    }
+
+    /// Runs until `total_episodes` are done in all (or IGAPS finishes).
+    pub fn run_until(&mut self, total_episodes: u64, on_episode: impl FnMut(&Progress)) -> u64 {
+        self.run(total_episodes.saturating_sub(self.episodes_done()), on_episode)
+    }
+
+    fn episode(&mut self) -> Progress {
+        let summary = match &mut self.learner {
+            Learner::Gaps(l) => self.world.run_episode(l, &mut self.rng, &mut ()),
+            Learner::Dgaps(l) => self.world.run_episode(l, &mut self.rng, &mut ()),
+            Learner::Q(l) => self.world.run_episode(l, &mut self.rng, &mut ()),
+        };
+        let modules = self.world.len();
+        self.actions += modules as u64 * summary.turns as u64;
+        self.rewards.push(summary.reward);
+        let stage = self.igaps.as_ref().map(|g| g.stages.len() - 1);
+        if self.igaps.is_some() {
+            self.igaps_bookkeeping();
+        }
+        Progress { episode: self.episodes_done(), reward: summary.reward, modules, stage, actions: self.actions }
+    }
+
+    /// After an IGAPS episode: the stage's online convergence test and budget.
+    fn igaps_bookkeeping(&mut self) {
+        let w = self.params.block;
+        let k = self.params.plateau_blocks;
+        let budget = self.config.stage_budget;
+        let Some(g) = self.igaps.as_mut() else { return };
+        let stage = g.stages.last_mut().expect("a stage");
+        stage.episodes += 1;
+        if stage.episodes % w as u64 == 0 {
+            let end = self.rewards.len();
+            let b = &self.rewards[end - w..end];
+            g.block_means.push(b.iter().sum::<f64>() / w as f64);
+            if plateau_at_end(&g.block_means, &self.params) {
+                let blocks = g.block_means.len();
+                let first = (blocks - k) as u64 * w as u64;
+                let last = &g.block_means[blocks - k..];
+                stage.converged = true;
+                stage.episodes_to_convergence = Some(first);
+                stage.cumulative_episodes_to_convergence = Some(stage.start_episode + first);
+                stage.plateau_mean = Some(last.iter().sum::<f64>() / k as f64);
+                stage.ended = true;
+            }
+        }
+        if !stage.ended && stage.episodes >= budget {
+            stage.ended = true;
+        }
+        if stage.ended {
+            let next = g.stages.len();
+            if next == g.schedule.len() {
+                g.finished = true;
+                return;
+            }
+            let modules = g.schedule[next];
+            g.stages.push(new_stage(modules, self.rewards.len() as u64));
+            g.block_means.clear();
+            // The world was built once in `new`, so this cannot fail.
+            self.world = self.spec.build(Some(modules)).expect("stage world");
+            if let Learner::Gaps(l) = &mut self.learner {
+                let table = std::mem::replace(l, Gaps::new(0, 1.0, 1.0, self.config.mask)).into_table();
+                *l = Gaps::with_table(table, self.config.alpha, self.config.mask);
+            }
+        }
+    }
+
+    /// The verdict of SPEC section 9 on the rewards so far. For IGAPS: the run
+    /// converged iff its last stage ended by the plateau rule, after the
+    /// cumulative episodes of [`StageReport::cumulative_episodes_to_convergence`];
+    /// `block_means` are then the last stage's.
+    pub fn convergence(&self) -> ConvergenceReport {
+        match &self.igaps {
+            None => convergence(&self.rewards, self.params),
+            Some(g) => {
+                let last = g.stages.last().expect("a stage");
+                let own = &self.rewards[last.start_episode as usize..];
+                let b = block_means(own, self.params.block);
+                let k = self.params.plateau_blocks;
+                let final_mean = (b.len() >= k).then(|| b[b.len() - k..].iter().sum::<f64>() / k as f64);
+                let verdict = match (g.finished && last.converged, last.cumulative_episodes_to_convergence) {
+                    (true, Some(episodes)) => {
+                        Convergence::Converged { episodes, plateau_mean: last.plateau_mean.unwrap_or(f64::NAN) }
+                    }
+                    _ => Convergence::DidNotConverge,
+                };
+                ConvergenceReport { convergence: verdict, block_means: b, final_mean }
+            }
+        }
+    }
+
+    /// The learned policy: its table(s) and cumulative visit counts (for
+    /// IGAPS, the visits of the current stage's robot).
+    pub fn policy(&self) -> PolicyFile {
+        let (kind, tables): (TableKind, Vec<PolicyTable>) = match &self.learner {
+            Learner::Gaps(l) => (
+                TableKind::Preferences,
+                vec![PolicyTable { theta: l.table().theta().to_vec(), visits: l.visits().to_vec() }],
+            ),
+            Learner::Dgaps(l) => (
+                TableKind::Preferences,
+                l.tables()
+                    .iter()
+                    .zip(l.visits())
+                    .map(|(t, v)| PolicyTable { theta: t.theta().to_vec(), visits: v.clone() })
+                    .collect(),
+            ),
+            Learner::Q(l) => (
+                TableKind::QValues,
+                l.tables()
+                    .iter()
+                    .zip(l.visits())
+                    .map(|(t, v)| PolicyTable { theta: t.clone(), visits: v.clone() })
+                    .collect(),
+            ),
+        };
+        let observation = self.spec.config.observation;
+        PolicyFile {
+            format: POLICY_FORMAT.to_string(),
+            version: POLICY_VERSION,
+            algo: self.config.algo,
+            observation,
+            obs_size: observation.size(),
+            tau: self.config.tau,
+            mask: self.config.mask,
+            kind,
+            modules: self.world.len(),
+            tables,
+        }
+    }
+
+    fn tables(&self) -> (Vec<&[[f64; NUM_ACTIONS]]>, Vec<&[u64]>) {
+        match &self.learner {
+            Learner::Gaps(l) => (vec![l.table().theta()], vec![l.visits()]),
+            Learner::Dgaps(l) => {
+                (l.tables().iter().map(|t| t.theta()).collect(), l.visits().iter().map(|v| v.as_slice()).collect())
+            }
+            Learner::Q(l) => {
+                (l.tables().iter().map(|t| t.as_slice()).collect(), l.visits().iter().map(|v| v.as_slice()).collect())
+            }
+        }
+    }
+
+    /// Everything needed to continue this run exactly.
+    pub fn checkpoint(&self) -> Checkpoint {
+        let (tables, visits) = self.tables();
+        Checkpoint {
+            format: CHECKPOINT_FORMAT.to_string(),
+            version: CHECKPOINT_VERSION,
+            seed: self.seed,
+            spec: self.spec.clone(),
+            config: self.config.clone(),
+            episodes_done: self.episodes_done(),
+            actions: self.actions,
+            rng: self.rng.clone(),
+            reward_bits: self.rewards.iter().map(|r| r.to_bits()).collect(),
+            table_bits: tables.iter().map(|t| t.iter().map(|row| row.map(f64::to_bits)).collect()).collect(),
+            visits: visits.iter().map(|v| v.to_vec()).collect(),
+            stages: self.stages().to_vec(),
+            finished: self.is_finished(),
+        }
+    }
+
+    /// Continues a run from `checkpoint`. The spec must be the checkpoint's and
+    /// the config the same (floating-point values may differ by rounding, as
+    /// after a text round trip; the values given here are used), else a
+    /// [`LearnError::BadCheckpoint`] says what differs.
+    pub fn resume(spec: &WorldSpec, config: &LearnConfig, checkpoint: Checkpoint) -> Result<Trainer, LearnError> {
+        let c = checkpoint;
+        if c.format != CHECKPOINT_FORMAT || c.version != CHECKPOINT_VERSION {
+            return Err(bad(format!(
+                "format `{}` version {} (expected `{CHECKPOINT_FORMAT}` {CHECKPOINT_VERSION})",
+                c.format, c.version
+            )));
+        }
+        if &c.spec != spec {
+            return Err(bad("it was made for another world"));
+        }
+        if !same_config(config, &c.config) {
+            return Err(bad("it was made with another learning configuration"));
+        }
+        let mut t = Trainer::new(spec, config, c.seed)?;
+        let obs = spec.config.observation.size();
+        let n = spec.modules();
+        let expected_tables = if config.algo.per_module() { n } else { 1 };
+        if c.table_bits.len() != expected_tables || c.visits.len() != expected_tables {
+            return Err(bad(format!("{} tables, expected {expected_tables}", c.table_bits.len())));
+        }
+        if c.table_bits.iter().any(|t| t.len() != obs) || c.visits.iter().any(|v| v.len() != obs) {
+            return Err(bad(format!("a table's size is not the observation space's ({obs})")));
+        }
+        if c.episodes_done != c.reward_bits.len() as u64 {
+            return Err(bad("episode count and reward history disagree"));
+        }
+        let tables: Vec<Vec<[f64; NUM_ACTIONS]>> =
+            c.table_bits.iter().map(|t| t.iter().map(|row| row.map(f64::from_bits)).collect()).collect();
+        if tables.iter().flatten().flatten().any(|x| !x.is_finite()) {
+            return Err(bad("a parameter is not finite"));
+        }
+        {
+            // xoshiro's all-zero state is degenerate: it only ever yields 0.
+            let mut probe = c.rng.clone();
+            if (0..4).all(|_| modlearn_sim::below(&mut probe, u32::MAX) == 0) {
+                return Err(bad("the generator's state is degenerate"));
+            }
+        }
+        t.rng = c.rng;
+        t.rewards = c.reward_bits.iter().map(|&b| f64::from_bits(b)).collect();
+        t.actions = c.actions;
+        let mut tables = tables.into_iter();
+        let mut visits = c.visits.into_iter();
+        match &mut t.learner {
+            Learner::Gaps(l) => {
+                let table = BoltzmannTable::from_theta(tables.next().unwrap_or_default(), config.tau);
+                *l = Gaps::with_table(table, config.alpha, config.mask);
+                *l.visits_mut() = visits.next().unwrap_or_default();
+            }
+            Learner::Dgaps(l) => {
+                let ts = tables.map(|th| BoltzmannTable::from_theta(th, config.tau)).collect();
+                *l = Dgaps::with_tables(ts, config.alpha, config.mask);
+                *l.visits_mut() = visits.collect();
+            }
+            Learner::Q(l) => {
+                *l = QLearning::with_tables(tables.collect(), config.q, config.tau, config.mask);
+                *l.visits_mut() = visits.collect();
+            }
+        }
+        if let Some(g) = &mut t.igaps {
+            let stages = c.stages;
+            let consistent = !stages.is_empty()
+                && stages.len() <= g.schedule.len()
+                && stages.iter().zip(&g.schedule).all(|(s, &m)| s.modules == m)
+                && stages.iter().rev().skip(1).all(|s| s.ended)
+                && stages.last().is_some_and(|s| s.start_episode + s.episodes == c.episodes_done)
+                && c.finished == (stages.len() == g.schedule.len() && stages.last().is_some_and(|s| s.ended));
+            if !consistent {
+                return Err(bad("its IGAPS stages do not fit the schedule and episode count"));
+            }
+            let last = stages.last().expect("checked");
+            let own = &t.rewards[last.start_episode as usize..];
+            g.block_means = block_means(own, t.params.block);
+            g.finished = c.finished;
+            let modules = last.modules;
+            g.stages = stages;
+            t.world = spec.build(Some(modules))?;
+        } else if !c.stages.is_empty() || c.finished {
+            return Err(bad("IGAPS stage state in a checkpoint of another algorithm"));
+        }
+        Ok(t)
+    }
+
+    /// Continues a run from a checkpoint with the spec and config stored in it.
+    pub fn from_checkpoint(checkpoint: Checkpoint) -> Result<Trainer, LearnError> {
+        let spec = checkpoint.spec.clone();
+        let config = checkpoint.config.clone();
+        Trainer::resume(&spec, &config, checkpoint)
+    }
+
+    /// The observation mode of the learned tables.
+    pub fn observation_mode(&self) -> ObservationMode {
+        self.spec.config.observation
+    }
+}
+
+fn new_stage(modules: usize, start_episode: u64) -> StageReport {
+    StageReport {
+        modules,
+        start_episode,
+        episodes: 0,
+        ended: false,
+        converged: false,
+        episodes_to_convergence: None,
+        cumulative_episodes_to_convergence: None,
+        plateau_mean: None,
+    }
+}
+
+/// Configs equal up to floating-point rounding (relative 1e-12).
+fn same_config(a: &LearnConfig, b: &LearnConfig) -> bool {
+    fn close(x: f64, y: f64) -> bool {
+        x == y || (x - y).abs() <= 1e-12 * x.abs().max(y.abs())
+    }
+    let mut b = b.clone();
+    let fix = |x: f64, y: &mut f64| {
+        if close(x, *y) {
+            *y = x;
+        }
+    };
+    fix(a.alpha, &mut b.alpha);
+    fix(a.tau, &mut b.tau);
+    fix(a.q.alpha, &mut b.q.alpha);
+    fix(a.q.gamma, &mut b.q.gamma);
+    fix(a.q.epsilon, &mut b.q.epsilon);
+    if let (Some(x), Some(y)) = (a.convergence.epsilon, b.convergence.epsilon.as_mut()) {
+        fix(x, y);
+    }
+    *a == b
+}

@@ -1,0 +1,19 @@
+//! The simulator's test suite, one binary (SPEC v1 sections 1–7, 10, 11):
+//!
+//! - `snapshots`: every motion, gravity and observation rule as ASCII
+//!   pictures before and after (`UPDATE_EXPECT=1` rewrites them);
+//! - `properties`: thousands of random episodes, every action replayed on a
+//!   plain reference model and the world invariants checked after it;
+//! - `differential`: the fast move decision (local tests + search) against a
+//!   plain BFS, on configurations up to thousands of modules;
+//! - `determinism` and `trace`: same seed, same bytes; the SPEC section 11
+//!   format, byte for byte, and traces that replay on the reference model;
+//! - `scenario`: scenario parsing and its errors (file:line:column: reason).
+
+mod determinism;
+mod differential;
+mod properties;
+mod scenario;
+mod snapshots;
+mod support;
+mod trace;
