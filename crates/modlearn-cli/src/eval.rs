@@ -43,9 +43,17 @@ pub fn main(args: EvalArgs) -> Result<()> {
     let mode = if args.greedy { EvalMode::Greedy } else { EvalMode::Stochastic };
     let mut ctrl = policy.controller(&world, mode)?;
     let mut rng = rng_from_seed(args.seed);
-    let rewards: Vec<f64> = (0..args.episodes).map(|_| world.run_episode(&mut ctrl, &mut rng, &mut ()).reward).collect();
+    let rewards: Vec<f64> =
+        (0..args.episodes).map(|_| world.run_episode(&mut ctrl, &mut rng, &mut ()).reward).collect();
     let name = format!("{}{}", if args.greedy { "greedy:" } else { "policy:" }, args.policy.display());
-    let run = RunArgs { world: args.world, episodes: args.episodes, seed: args.seed, controller: name, trace: None, json: args.json };
+    let run = RunArgs {
+        world: args.world,
+        episodes: args.episodes,
+        seed: args.seed,
+        controller: name,
+        trace: None,
+        json: args.json,
+    };
     report(&run, &resolved, world.len(), &rewards, 0.0);
     Ok(())
 }

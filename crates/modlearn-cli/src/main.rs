@@ -3,7 +3,9 @@
 mod bench;
 mod eval;
 mod output;
+mod plot;
 mod policy;
+mod reproduce;
 mod rules;
 mod run;
 mod setup;
@@ -23,6 +25,8 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Reproduce the paper's tables and figures: REPORT.md, plots, CSV (quick or full profile).
+    Reproduce(reproduce::ReproduceArgs),
     /// Run episodes of a controller and report the reward (mean, std, % of T).
     Run(run::RunArgs),
     /// Measure simulator speed: module-actions per second under the random controller.
@@ -42,6 +46,7 @@ enum Command {
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Reproduce(args) => reproduce::main(args),
         Command::Run(args) => run::main(args),
         Command::Bench(args) => bench::main(args),
         Command::Train(args) => train::main(*args),

@@ -60,14 +60,25 @@ pub fn main(args: RulesArgs) -> Result<()> {
         args.policy.display(),
         policy.observation
     );
-    // Print rules side by side, six to a row.
+    print!("{}", format_rules(&rules, policy.observation));
+    Ok(())
+}
+
+/// Rules as 3×3 pictures, six to a row, each with its action's probability
+/// and its observation's share of visits.
+pub fn format_rules(rules: &[modlearn_learn::ExtractedRule], mode: modlearn_sim::ObservationMode) -> String {
+    let mut out = String::new();
+    let policy_observation = mode;
     for chunk in rules.chunks(6) {
         let pics: Vec<[String; 3]> =
-            chunk.iter().map(|r| observation_picture(r.observation, policy.observation, Some(r.action))).collect();
+            chunk.iter().map(|r| observation_picture(r.observation, policy_observation, Some(r.action))).collect();
         let mut lines = vec![String::new(); 6];
         for (r, pic) in chunk.iter().zip(&pics) {
             let head = format!("o={:<5}", r.observation.0);
-            let tail = [format!("{:<3} p={:.2}", r.action.name(), r.probability), format!("{:.1}% visits", 100.0 * r.visit_share)];
+            let tail = [
+                format!("{:<3} p={:.2}", r.action.name(), r.probability),
+                format!("{:.1}% visits", 100.0 * r.visit_share),
+            ];
             lines[0].push_str(&format!("{head:<14}"));
             for i in 0..3 {
                 lines[i + 1].push_str(&format!("  {}       ", pic[i]));
@@ -76,9 +87,10 @@ pub fn main(args: RulesArgs) -> Result<()> {
             lines[5].push_str(&format!("{:<14}", tail[1]));
         }
         for l in lines {
-            println!("{}", l.trim_end());
+            out.push_str(l.trim_end());
+            out.push('\n');
         }
-        println!();
+        out.push('\n');
     }
-    Ok(())
+    out
 }

@@ -1,11 +1,11 @@
 //! `modlearn run`: episodes of a controller, and their reward.
 
 use crate::output::{mean_std, write_atomic};
+use crate::policy::{CONTROLLERS, controller};
+use crate::setup::Resolved;
 use crate::setup::WorldArgs;
 use anyhow::{Context, Result};
 use clap::Args;
-use crate::policy::{CONTROLLERS, controller};
-use crate::setup::Resolved;
 use modlearn_sim::{TraceWriter, percent_of_t, rng_from_seed};
 use std::path::PathBuf;
 

@@ -56,7 +56,8 @@ pub fn main(args: ShowArgs) -> Result<()> {
     };
     let (trace, title) = match &args.trace {
         Some(path) => {
-            let text = std::fs::read_to_string(path).with_context(|| format!("cannot read trace {}", path.display()))?;
+            let text =
+                std::fs::read_to_string(path).with_context(|| format!("cannot read trace {}", path.display()))?;
             let trace = Trace::parse(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
             (trace, path.display().to_string())
         }

@@ -6,9 +6,7 @@ use crate::setup::WorldArgs;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use modlearn_learn::{
-    Algo, Checkpoint, Exploration, LearnConfig, Mask, ShapeSpec, StageReport, Trainer, WorldSpec,
-};
+use modlearn_learn::{Algo, Checkpoint, Exploration, LearnConfig, Mask, ShapeSpec, StageReport, Trainer, WorldSpec};
 use modlearn_sim::{Pos, percent_of_t};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -162,7 +160,14 @@ pub struct RunSection {
 
 impl Default for RunSection {
     fn default() -> RunSection {
-        RunSection { episodes: 20_000, seeds: vec![1], threads: 0, checkpoint_every: 1000, shard: None, all_seeds: None }
+        RunSection {
+            episodes: 20_000,
+            seeds: vec![1],
+            threads: 0,
+            checkpoint_every: 1000,
+            shard: None,
+            all_seeds: None,
+        }
     }
 }
 
@@ -348,9 +353,15 @@ fn checkpoint_path(dir: &Path, seed: u64) -> PathBuf {
     dir.join("checkpoints").join(format!("seed-{seed}.json"))
 }
 
-fn run_seed(cfg: &ResolvedTrain, dir: &Path, seed: u64, bar: &ProgressBar, stop_after: Option<u64>) -> Result<SeedOutcome> {
-    let path = checkpoint_path(dir, seed);
-    let (mut trainer, mut wall) = if path.exists() {
+fn run_seed(
+    cfg: &ResolvedTrain,
+    dir: Option<&Path>,
+    seed: u64,
+    bar: &ProgressBar,
+    stop_after: Option<u64>,
+) -> Result<SeedOutcome> {
+    let path = dir.map(|d| checkpoint_path(d, seed));
+    let (mut trainer, mut wall) = if let Some(path) = path.as_ref().filter(|p| p.exists()) {
         let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
         let ck: SeedCheckpoint =
             serde_json::from_str(&text).with_context(|| format!("corrupt checkpoint {}", path.display()))?;
@@ -388,9 +399,11 @@ fn run_seed(cfg: &ResolvedTrain, dir: &Path, seed: u64, bar: &ProgressBar, stop_
         }
         let stop = STOP.load(Ordering::Relaxed);
         let done = trainer.episodes_done() >= total || trainer.is_finished();
-        if stop || done || trainer.episodes_done() - last_checkpoint >= every {
+        if let Some(path) = &path
+            && (stop || done || trainer.episodes_done() - last_checkpoint >= every)
+        {
             let ck = SeedCheckpoint { wall_seconds: wall, trainer: trainer.checkpoint() };
-            write_atomic(&path, &serde_json::to_vec(&ck)?)?;
+            write_atomic(path, &serde_json::to_vec(&ck)?)?;
             last_checkpoint = trainer.episodes_done();
         }
         if stop && !done {
@@ -434,7 +447,7 @@ pub fn verdict_name(v: &modlearn_learn::Convergence) -> &'static str {
     }
 }
 
-fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
+pub fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
     let bar = ProgressBar::new(total);
     if quiet || !std::io::stderr().is_terminal() {
         bar.set_draw_target(ProgressDrawTarget::hidden());
@@ -474,7 +487,12 @@ pub fn main(args: TrainArgs) -> Result<()> {
         }
         eprintln!("\ninterrupted: writing checkpoints (Ctrl-C again to quit at once)");
     });
-    let runs = train_seeds(&cfg, &dir, args.quiet, args.stop_after)?;
+    let runs = train_seeds(
+        &cfg,
+        Some(&dir),
+        progress_bar(cfg.run.episodes * cfg.run.seeds.len() as u64, args.quiet),
+        args.stop_after,
+    )?;
     let Some(runs) = runs else {
         eprintln!("stopped; continue with `modlearn train --resume {}`", dir.display());
         std::process::exit(130);
@@ -497,9 +515,13 @@ pub fn main(args: TrainArgs) -> Result<()> {
 }
 
 /// Runs every seed (in parallel), resuming from checkpoints in `dir` where they
-/// exist. `None` if interrupted.
-pub fn train_seeds(cfg: &ResolvedTrain, dir: &Path, quiet: bool, stop_after: Option<u64>) -> Result<Option<Vec<SeedRun>>> {
-    let bar = progress_bar(cfg.run.episodes * cfg.run.seeds.len() as u64, quiet);
+/// exist and writing new ones there (no checkpoints without a `dir`).
+pub fn train_seeds(
+    cfg: &ResolvedTrain,
+    dir: Option<&Path>,
+    bar: ProgressBar,
+    stop_after: Option<u64>,
+) -> Result<Option<Vec<SeedRun>>> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(cfg.run.threads).build()?;
     let outcomes: Vec<Result<SeedOutcome>> =
         pool.install(|| cfg.run.seeds.par_iter().map(|&seed| run_seed(cfg, dir, seed, &bar, stop_after)).collect());
@@ -601,7 +623,8 @@ pub struct MergeArgs {
 fn load_seed(dir: &Path, seed: u64, cfg: &ResolvedTrain, summary: &serde_json::Value) -> Result<SeedRun> {
     let path = checkpoint_path(dir, seed);
     let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
-    let ck: SeedCheckpoint = serde_json::from_str(&text).with_context(|| format!("corrupt checkpoint {}", path.display()))?;
+    let ck: SeedCheckpoint =
+        serde_json::from_str(&text).with_context(|| format!("corrupt checkpoint {}", path.display()))?;
     let trainer = Trainer::resume(&cfg.spec, &cfg.learn, ck.trainer)?;
     let run = summary["runs"]
         .as_array()
@@ -642,7 +665,12 @@ pub fn merge(args: MergeArgs) -> Result<()> {
                 && toml::to_string(&b.learn)? == toml::to_string(&cfg.learn)?
                 && b.run.episodes == cfg.run.episodes
                 && b.run.all_seeds == cfg.run.all_seeds;
-            anyhow::ensure!(same, "{} was trained with another configuration than {}", dir.display(), args.dirs[0].display());
+            anyhow::ensure!(
+                same,
+                "{} was trained with another configuration than {}",
+                dir.display(),
+                args.dirs[0].display()
+            );
         }
         for &seed in &cfg.run.seeds {
             anyhow::ensure!(!runs.iter().any(|r: &SeedRun| r.seed == seed), "seed {seed} appears in two shards");
@@ -657,7 +685,11 @@ pub fn merge(args: MergeArgs) -> Result<()> {
         let have: Vec<u64> = runs.iter().map(|r| r.seed).collect();
         let missing: Vec<_> = all.iter().filter(|s| !have.contains(s)).collect();
         if !missing.is_empty() {
-            eprintln!("warning: seeds {missing:?} are in no shard given; the merge covers {} of {} seeds", have.len(), all.len());
+            eprintln!(
+                "warning: seeds {missing:?} are in no shard given; the merge covers {} of {} seeds",
+                have.len(),
+                all.len()
+            );
         }
     }
     cfg.run.seeds = runs.iter().map(|r| r.seed).collect();

@@ -14,7 +14,8 @@ fn summary_without_timing(dir: &Path) -> Value {
 }
 
 fn train(dir: &Path, extra: &[&str]) {
-    let mut args = vec!["train", "--episodes", "600", "--seeds", "1..3", "--checkpoint-every", "200", "-q", "--out", p(dir)];
+    let mut args =
+        vec!["train", "--episodes", "600", "--seeds", "1..3", "--checkpoint-every", "200", "-q", "--out", p(dir)];
     args.extend_from_slice(extra);
     ok(&args);
 }
@@ -42,9 +43,26 @@ fn resume_equals_an_uninterrupted_run() {
     for algo in ["gaps", "dgaps", "igaps", "qlearn"] {
         let base = temp_dir(&format!("resume-{algo}"));
         let (a, b) = (base.join("a"), base.join("b"));
-        let extra: &[&str] = if algo == "igaps" { &["--algo", algo, "--modules", "4", "--stage-budget", "200"] } else { &["--algo", algo] };
+        let extra: &[&str] = if algo == "igaps" {
+            &["--algo", algo, "--modules", "4", "--stage-budget", "200"]
+        } else {
+            &["--algo", algo]
+        };
         train(&a, extra);
-        let mut args = vec!["train", "--episodes", "600", "--seeds", "1..3", "--checkpoint-every", "200", "-q", "--out", p(&b), "--stop-after", "300"];
+        let mut args = vec![
+            "train",
+            "--episodes",
+            "600",
+            "--seeds",
+            "1..3",
+            "--checkpoint-every",
+            "200",
+            "-q",
+            "--out",
+            p(&b),
+            "--stop-after",
+            "300",
+        ];
         args.extend_from_slice(extra);
         let out = modlearn(&args);
         assert_eq!(out.status.code(), Some(130), "{}", String::from_utf8_lossy(&out.stderr));
@@ -77,7 +95,15 @@ fn summary_has_the_issue_fields_and_rules_print() {
     for k in ["seed", "converged", "episodes_to_convergence", "final_mean_reward", "percent_of_t"] {
         assert!(run.get(k).is_some(), "{k}");
     }
-    for k in ["seeds", "converged", "final_mean_reward", "final_std_reward", "percent_of_t", "episodes_to_convergence_mean", "episodes_to_convergence_std"] {
+    for k in [
+        "seeds",
+        "converged",
+        "final_mean_reward",
+        "final_std_reward",
+        "percent_of_t",
+        "episodes_to_convergence_mean",
+        "episodes_to_convergence_std",
+    ] {
         assert!(v["aggregate"].get(k).is_some(), "{k}");
     }
     let curve = std::fs::read_to_string(dir.join("curve.csv")).unwrap();
@@ -100,10 +126,17 @@ fn summary_has_the_issue_fields_and_rules_print() {
 fn config_file_is_read_and_flags_override_it() {
     let dir = temp_dir("config");
     let cfg = dir.join("c.toml");
-    std::fs::write(&cfg, "[world]\nmodules = 4\nturns = 20\n[learn]\nalpha = 0.01\n[run]\nepisodes = 200\nseeds = [7]\n").unwrap();
+    std::fs::write(
+        &cfg,
+        "[world]\nmodules = 4\nturns = 20\n[learn]\nalpha = 0.01\n[run]\nepisodes = 200\nseeds = [7]\n",
+    )
+    .unwrap();
     let out = dir.join("out");
     ok(&["train", "--config", p(&cfg), "--turns", "30", "-q", "--out", p(&out)]);
     let written = std::fs::read_to_string(out.join("config.toml")).unwrap();
-    assert!(written.contains("modules = 4") && written.contains("turns = 30") && written.contains("alpha = 0.01"), "{written}");
+    assert!(
+        written.contains("modules = 4") && written.contains("turns = 30") && written.contains("alpha = 0.01"),
+        "{written}"
+    );
     assert!(written.contains("seeds = [7]"), "{written}");
 }
