@@ -142,6 +142,11 @@ fn fmt_num(x: f64, digits: usize) -> String {
     if x.is_finite() { format!("{x:.digits$}") } else { "–".to_string() }
 }
 
+/// A CSV text field, quoted.
+fn csv_text(s: &str) -> String {
+    format!("\"{}\"", s.replace('"', "\"\""))
+}
+
 fn csv_num(x: f64) -> String {
     if x.is_finite() { format!("{x}") } else { String::new() }
 }
@@ -320,7 +325,8 @@ fn table_markdown(t: &TableOne, with_paper: bool) -> (String, String) {
         }
         let _ = writeln!(
             csv,
-            "{name},{seeds},{},{},{},{},{},{}",
+            "{},{seeds},{},{},{},{},{},{}",
+            csv_text(name),
             converged.map(|c| c.to_string()).unwrap_or_default(),
             csv_num(c_mean),
             csv_num(c_std),
@@ -597,7 +603,7 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
     let mut fig3 =
         String::from("modules,converged,seeds,stage_episodes_mean,stage_episodes_std,cumulative_mean,cumulative_std\n");
     let mut f3 = Vec::new();
-    for n in 2..=p.largest.min(16).max(16) {
+    for n in 2..=p.largest.max(16) {
         let (c, m, s, um, us) = stage_stats(&ladder, n);
         let _ =
             writeln!(fig3, "{n},{c},{},{},{},{},{}", ladder.len(), csv_num(m), csv_num(s), csv_num(um), csv_num(us));
@@ -620,7 +626,7 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
         String::from("modules,igaps_mean,igaps_std,hand_fast_mean,hand_fast_std,policy10_mean,policy10_std\n");
     let (mut s_igaps, mut s_fast, mut s_ten) = (Vec::new(), Vec::new(), Vec::new());
     let sizes: Vec<usize> = (4..=p.largest).collect();
-    let rows: Vec<Result<(usize, f64, f64, f64, f64, f64, f64)>> = sizes
+    let rows: Vec<Result<Fig4Row>> = sizes
         .par_iter()
         .map(|&n| {
             let ig: Vec<f64> = ladder.iter().filter_map(|r| stage_reward(r, n, window)).collect();
@@ -687,7 +693,8 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
         let s = learner_stats(runs);
         let _ = writeln!(
             vc,
-            "{name},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{}",
+            csv_text(name),
             s.seeds,
             s.converged,
             csv_num(s.conv_mean),
@@ -751,6 +758,9 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
     }
     Ok(report(ctx, &free, &sliding, &t1_md, &ts_md, (q_sd, q_range), &vc_md, &hand_rules, &learned, best.seed))
 }
+
+/// A row of Figure 4: size, then mean and std of IGAPS, hand-fast and the 10-module policy.
+type Fig4Row = (usize, f64, f64, f64, f64, f64, f64);
 
 /// Mean (± std over seeds) of each block of `block` episodes.
 fn block_curve(runs: &[SeedRun], block: usize) -> Vec<(f64, f64, f64)> {

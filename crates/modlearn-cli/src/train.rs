@@ -31,22 +31,22 @@ pub struct TrainArgs {
     #[arg(long, short = 'k')]
     pub episodes: Option<u64>,
     /// GAPS learning rate α [default: 0.003, chosen by the sweep in docs/learning-defaults.md]
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub alpha: Option<f64>,
     /// Boltzmann temperature τ [default: 1]
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub tau: Option<f64>,
     /// Action masking: none (the paper's) or illegal (softmax over possible moves) [default: none]
     #[arg(long)]
     pub mask: Option<Mask>,
     /// Q-learning: exploration rate ε of ε-greedy [default: 0.1]
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub epsilon: Option<f64>,
     /// Q-learning: discount γ [default: 0.9]
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub gamma: Option<f64>,
     /// Q-learning: learning rate [default: 0.1]
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub q_alpha: Option<f64>,
     /// Q-learning: exploration rule, epsilon-greedy or boltzmann (at --tau) [default: epsilon-greedy]
     #[arg(long)]
@@ -362,7 +362,7 @@ fn run_seed(
 ) -> Result<SeedOutcome> {
     let path = dir.map(|d| checkpoint_path(d, seed));
     let (mut trainer, mut wall) = if let Some(path) = path.as_ref().filter(|p| p.exists()) {
-        let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
         let ck: SeedCheckpoint =
             serde_json::from_str(&text).with_context(|| format!("corrupt checkpoint {}", path.display()))?;
         let t = Trainer::resume(&cfg.spec, &cfg.learn, ck.trainer)

@@ -50,7 +50,9 @@ fn main() {
 fn report(name: &str, actions: u64, secs: f64, final_mean: Option<f64>) {
     let rate = actions as f64 / secs / 1e6;
     match final_mean {
-        Some(m) => println!("{name:30} {rate:6.2} M module-actions/s  ({actions} in {secs:.2} s; last-10% mean reward {m:.2})"),
+        Some(m) => {
+            println!("{name:30} {rate:6.2} M module-actions/s  ({actions} in {secs:.2} s; last-10% mean reward {m:.2})")
+        }
         None => println!("{name:30} {rate:6.2} M module-actions/s  ({actions} in {secs:.2} s)"),
     }
 }

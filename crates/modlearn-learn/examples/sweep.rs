@@ -58,20 +58,37 @@ fn main() {
                         convergence: report.convergence,
                         tail_spread: spread,
                     };
+                    let last = &t.rewards()[t.rewards().len().saturating_sub(2000)..];
+                    let m = last.iter().sum::<f64>() / last.len() as f64;
+                    let sd = (last.iter().map(|r| (r - m) * (r - m)).sum::<f64>() / last.len() as f64).sqrt();
                     println!(
-                        "{algo} alpha={alpha} seed={seed}: L={:.2} ({:.1}% of T) {:?} last-20% block-mean spread {:.2}",
+                        "{algo} alpha={alpha} seed={seed}: L={:.2} ({:.1}% of T) {:?} last-20% block-mean spread {:.2}; \
+                         per-episode reward sd over the last 2000 episodes {sd:.2}",
                         run.final_mean,
                         run.final_mean * 2.0,
                         run.convergence,
                         run.tail_spread
                     );
+                    if !t.stages().is_empty() {
+                        let stages: Vec<String> = t
+                            .stages()
+                            .iter()
+                            .map(|s| {
+                                let how = if s.converged { "plateau" } else { "budget" };
+                                format!("{}m:{}ep:{how}:{:.2}", s.modules, s.episodes, s.plateau_mean.unwrap_or(f64::NAN))
+                            })
+                            .collect();
+                        println!("  stages {}", stages.join(" "));
+                    }
                     runs.lock().unwrap().push(run);
                 }
             });
         }
     });
     let runs = runs.into_inner().unwrap();
-    println!("| algo | alpha | seeds | L mean | L min–max | % of T | converged | episodes to convergence (mean) | last-20% spread (mean) |");
+    println!(
+        "| algo | alpha | seeds | L mean | L min–max | % of T | converged | episodes to convergence (mean) | last-20% spread (mean) |"
+    );
     println!("|---|---|---|---|---|---|---|---|---|");
     for &alpha in &alphas {
         let rs: Vec<&Run> = runs.iter().filter(|r| r.alpha == alpha).collect();

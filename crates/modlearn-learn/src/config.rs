@@ -138,7 +138,7 @@ impl std::str::FromStr for Algo {
 
 /// The convergence settings of a config; `epsilon = None` means 2% of `T`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct ConvergenceConfig {
     /// Block length `W` (default 100).
     pub block: usize,
@@ -175,7 +175,7 @@ pub const DEFAULT_STAGE_BUDGET: u64 = 10_000;
 /// How to learn. `Default` is the paper's algorithm: GAPS, no mask, constant
 /// `α` and `τ`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct LearnConfig {
     /// The algorithm.
     pub algo: Algo,

@@ -228,7 +228,12 @@ impl BoltzmannTable {
 /// is tiny (the row's maximum is an illegal action far above the legal ones),
 /// the weights are recomputed relative to the legal maximum instead, so the
 /// result stays exact for any `θ`.
-fn masked(weight: &[f64; NUM_ACTIONS], theta: &[f64; NUM_ACTIONS], inv_tau: f64, legal: ActionSet) -> [f64; NUM_ACTIONS] {
+fn masked(
+    weight: &[f64; NUM_ACTIONS],
+    theta: &[f64; NUM_ACTIONS],
+    inv_tau: f64,
+    legal: ActionSet,
+) -> [f64; NUM_ACTIONS] {
     let mut p = [0.0; NUM_ACTIONS];
     let mut total = 0.0;
     for a in 0..NUM_ACTIONS {
@@ -256,24 +261,25 @@ fn masked(weight: &[f64; NUM_ACTIONS], theta: &[f64; NUM_ACTIONS], inv_tau: f64,
     p
 }
 
-/// `e^x` for `x ≤ 0` (`NaN` is not expected), in plain IEEE arithmetic, by
-/// fdlibm's method (`e_exp.c`, error below 1 ulp): range reduction
-/// `x = k ln 2 + r` with `|r| ≤ ln 2 / 2`, a rational approximation of `e^r`
-/// (a degree-5 polynomial in `r²` and one division), then scaling by `2^k`
-/// through the exponent bits. Results below `e^-708` are flushed to 0 (next
-/// to the row maximum's weight 1 they are nothing).
+/// `e^x` for `x ≤ 0` (`NaN` is not expected), in plain IEEE arithmetic:
+/// Cody–Waite range reduction `x = k ln 2 + r` with `|r| ≤ ln 2 / 2` (fdlibm's
+/// constants), a degree-12 Taylor polynomial for `e^r` (truncation below
+/// 2e-16 relative; within 2 ulp of the library `exp`, tested), then scaling by
+/// `2^k` through the exponent bits. Results below `e^-708` are flushed to 0
+/// (next to the row maximum's weight 1 they are nothing).
 ///
 /// Why not `f64::exp`: that calls the platform's libm, whose last bit may
 /// differ between systems, and SPEC section 10 wants the same trajectories on
-/// every machine; this uses only `+ − × ÷` and bit moves, which IEEE 754 fixes
+/// every machine; this uses only `+ − ×` and bit moves, which IEEE 754 fixes
 /// exactly (Rust never fuses them). Written lane-wise over arrays, without
 /// branches, it is vectorised by the compiler and costs less than the calls.
 #[inline]
 pub(crate) fn exp_nonpositive_n<const L: usize>(x: [f64; L]) -> [f64; L] {
     const LOG2E: f64 = std::f64::consts::LOG2_E;
-    // fdlibm's split of ln 2: `k * LN2_HI` is exact for |k| < 2^20.
-    const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
-    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+    // fdlibm's split of ln 2 (`ln2HI`, `ln2LO`), as bit patterns: `LN2_HI`
+    // has 32 trailing zero bits, so `k * LN2_HI` is exact for |k| < 2^20.
+    const LN2_HI: f64 = f64::from_bits(0x3FE6_2E42_FEE0_0000);
+    const LN2_LO: f64 = f64::from_bits(0x3DEA_39EF_3579_3C76);
     const TAYLOR: [f64; 12] = [
         1.0 / 39_916_800.0,
         1.0 / 3_628_800.0,

@@ -4,7 +4,7 @@ use modlearn_sim::{Action, ActionSet, Controller, Decision, EpisodeOutcome, NUM_
 use serde::{Deserialize, Serialize};
 
 use crate::error::LearnError;
-use crate::policy::{Mask, pick_probabilities};
+use crate::policy::{Mask, exp_nonpositive, pick_probabilities};
 
 /// How Q-learning explores.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -51,7 +51,7 @@ impl std::str::FromStr for Exploration {
 
 /// The parameters of distributed Q-learning.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct QParams {
     /// Learning rate, in `(0, 1]`.
     pub alpha: f64,
@@ -140,7 +140,7 @@ impl QLearning {
                 let mut p = [0.0; NUM_ACTIONS];
                 let mut total = 0.0;
                 for a in allowed.iter() {
-                    let w = ((q[a.index()] - max) / self.tau).exp();
+                    let w = exp_nonpositive((q[a.index()] - max) / self.tau);
                     p[a.index()] = w;
                     total += w;
                 }

@@ -468,7 +468,7 @@ impl Trainer {
                 && stages.len() <= g.schedule.len()
                 && stages.iter().zip(&g.schedule).all(|(s, &m)| s.modules == m)
                 && stages.iter().rev().skip(1).all(|s| s.ended)
-                && stages.last().is_some_and(|s| s.start_episode + s.episodes == c.episodes_done)
+                && stages.last().is_some_and(|s| s.start_episode.checked_add(s.episodes) == Some(c.episodes_done))
                 && c.finished == (stages.len() == g.schedule.len() && stages.last().is_some_and(|s| s.ended));
             if !consistent {
                 return Err(bad("its IGAPS stages do not fit the schedule and episode count"));

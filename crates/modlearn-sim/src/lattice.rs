@@ -2,7 +2,7 @@
 //! module comes near its edge, so that it never changes results (SPEC section 1).
 
 use crate::geometry::{OFFSETS, Pos};
-use crate::rules::{EMPTY, MODULE, SOLID};
+use crate::rules::{EMPTY, MODULE, POW3, SOLID};
 
 /// World `y` of the window's first row: two rows of ground are stored so that
 /// the ring of any module, and the cells below it, are always inside the window.
@@ -28,6 +28,13 @@ pub enum Cell {
 #[derive(Clone, Debug)]
 pub struct Lattice {
     cells: Vec<u8>,
+    /// `rings[i]`: the ternary code of the 8 cells around cell `i` (SPEC
+    /// section 3 order, `Σ code · 3^k`), kept up to date as modules come and
+    /// go, so that an observation or a move check reads one number instead of
+    /// eight cells. Valid for every cell that is not on the window's outer
+    /// border (border cells have no full ring; they are never asked, since
+    /// modules stay `MARGIN` cells inside the window).
+    rings: Vec<u16>,
     width: usize,
     height: usize,
     x0: i32,
@@ -41,13 +48,15 @@ impl Lattice {
         let x0 = xmin - 2 * MARGIN;
         let width = (xmax - x0 + 2 * MARGIN + 1) as usize;
         let height = (ymax - Y0 + 2 * MARGIN + 1) as usize;
-        let mut lattice = Lattice { cells: vec![EMPTY; width * height], width, height, x0, ring: [0; 8] };
+        let mut lattice =
+            Lattice { cells: vec![EMPTY; width * height], rings: Vec::new(), width, height, x0, ring: [0; 8] };
         lattice.fill_ground();
         for &o in obstacles {
             let i = lattice.index(o);
             lattice.cells[i] = SOLID;
         }
         lattice.ring = ring_offsets(width);
+        lattice.recompute_rings();
         lattice
     }
 
@@ -73,9 +82,76 @@ impl Lattice {
         self.cells[i]
     }
 
+    /// Sets a cell's code *without* updating its neighbours' ring codes: only
+    /// for a search's trial move, which must put the cell back before any
+    /// ring code is read again.
     #[inline]
-    pub(crate) fn set_code(&mut self, i: usize, code: u8) {
+    pub(crate) fn set_code_for_trial(&mut self, i: usize, code: u8) {
         self.cells[i] = code;
+    }
+
+    /// Puts a module on the empty cell `i`, `MARGIN` cells or more inside
+    /// the window (or one step from such a cell), and updates the ring codes
+    /// around it.
+    #[inline]
+    pub(crate) fn place_module(&mut self, i: usize) {
+        debug_assert_eq!(self.cells[i], EMPTY);
+        self.cells[i] = MODULE;
+        self.update_rings_around(i, u16::wrapping_add);
+    }
+
+    /// Takes the module off cell `i` and updates the ring codes around it.
+    #[inline]
+    pub(crate) fn remove_module(&mut self, i: usize) {
+        debug_assert_eq!(self.cells[i], MODULE);
+        self.cells[i] = EMPTY;
+        self.update_rings_around(i, u16::wrapping_sub);
+    }
+
+    /// Applies `op(ring, weight)` to the ring code of each of the 8 cells
+    /// around cell `i`, where `weight` is `3^k` for the direction `k` in
+    /// which that cell sees `i` (a module's digit is 1). The cells are read
+    /// as three rows of three, so three bounds checks cover all eight.
+    /// Adding and then subtracting the same weights restores every code, so
+    /// the wrapping operations never leave a code out of `0..6561`.
+    #[inline]
+    fn update_rings_around(&mut self, i: usize, op: fn(u16, u16) -> u16) {
+        // Row above `i`: its cells see `i` to their SE, S, SW.
+        // Row of `i`: the west cell sees it to the E, the east cell to the W.
+        // Row below: NE, N, NW.
+        const WEIGHTS: [[u16; 3]; 3] =
+            [[POW3[3], POW3[4], POW3[5]], [POW3[2], 0, POW3[6]], [POW3[1], POW3[0], POW3[7]]];
+        let w = self.width;
+        for (row, weights) in [i + w - 1, i - 1, i - w - 1].into_iter().zip(WEIGHTS) {
+            let cells: &mut [u16; 3] = (&mut self.rings[row..row + 3]).try_into().expect("three cells");
+            for (code, weight) in cells.iter_mut().zip(weights) {
+                *code = op(*code, weight);
+            }
+        }
+    }
+
+    /// The ternary code of the ring around cell `i` (see [`Lattice::rings`]).
+    #[inline]
+    pub(crate) fn ring_code(&self, i: usize) -> u16 {
+        debug_assert_eq!(self.rings[i], self.ring_code_from_cells(i), "stale ring code at cell {i}");
+        self.rings[i]
+    }
+
+    /// The ring code of cell `i` read from its 8 neighbours' cells.
+    fn ring_code_from_cells(&self, i: usize) -> u16 {
+        self.ring.iter().zip(POW3).map(|(&off, w)| self.cells[i.wrapping_add_signed(off)] as u16 * w).sum()
+    }
+
+    /// Recomputes every ring code from the cells (after the window is built or grown).
+    fn recompute_rings(&mut self) {
+        self.rings.clear();
+        self.rings.resize(self.cells.len(), 0);
+        for r in 1..self.height - 1 {
+            for col in 1..self.width - 1 {
+                let i = r * self.width + col;
+                self.rings[i] = self.ring_code_from_cells(i);
+            }
+        }
     }
 
     /// The five codes starting at cell index `i`.
@@ -170,6 +246,7 @@ impl Lattice {
         self.x0 -= add_left;
         self.fill_ground();
         self.ring = ring_offsets(width);
+        self.recompute_rings();
     }
 }
 

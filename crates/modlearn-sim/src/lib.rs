@@ -18,6 +18,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod board;
 mod config;
 mod episode;
 mod geometry;

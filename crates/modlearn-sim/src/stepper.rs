@@ -271,7 +271,8 @@ mod tests {
     fn a_controller_drawing_from_the_same_generator_sees_the_same_episode() {
         for (i, world) in worlds().into_iter().enumerate() {
             let expected = episode_trace(world.clone(), &mut rng_from_seed(i as u64), &mut RandomController);
-            let got = stepper_trace(world, &mut rng_from_seed(i as u64), |_, _, rng| Action::ALL[below(rng, 9) as usize]);
+            let got =
+                stepper_trace(world, &mut rng_from_seed(i as u64), |_, _, rng| Action::ALL[below(rng, 9) as usize]);
             assert_eq!(got, expected, "world {i}");
         }
     }

@@ -1,5 +1,6 @@
 //! The world: a lattice, a robot on it, and the rules that move it.
 
+use crate::board::{self, BOARD_MAX_MODULES};
 use crate::config::{GroundMode, MotionModel, ObservationMode, WorldConfig};
 use crate::geometry::{Action, ActionSet, Direction, Pos};
 use crate::lattice::{Cell, Lattice};
@@ -80,8 +81,11 @@ struct Search {
     queues: Vec<Vec<u32>>,
     heads: Vec<usize>,
     parent: Vec<u8>,
-    /// How many moves were referred to the search (for benchmarks).
+    /// How many moves were referred to a whole-robot search, on the bit
+    /// board or the lattice (for benchmarks).
     calls: u64,
+    /// How many of them were decided on the bit board.
+    board_calls: u64,
 }
 
 /// The world: lattice, obstacles, the robot's start shape and its modules.
@@ -201,9 +205,17 @@ impl World {
         &mut self.buffers
     }
 
-    /// How many moves so far were decided by the whole-robot search.
+    /// How many moves so far were decided by a whole-robot search (the bit
+    /// board of a small robot, or the lattice search).
     pub fn search_calls(&self) -> u64 {
         self.search.calls
+    }
+
+    /// How many of [`World::search_calls`] were decided on the bit board of a
+    /// small robot (for tests that must exercise both searches).
+    #[doc(hidden)]
+    pub fn board_search_calls(&self) -> u64 {
+        self.search.board_calls
     }
 
     /// Starts an episode: the start shape's cells get the module ids by a
@@ -237,7 +249,7 @@ impl World {
     fn clear_all(&mut self) {
         for i in 0..self.positions.len() {
             let c = self.lattice.index(self.positions[i]);
-            self.lattice.set_code(c, EMPTY_CODE);
+            self.lattice.remove_module(c);
         }
     }
 
@@ -247,7 +259,7 @@ impl World {
             let p = self.positions[i];
             self.grow_for(p);
             let c = self.lattice.index(p);
-            self.lattice.set_code(c, MODULE);
+            self.lattice.place_module(c);
             self.supported += u32::from(self.lattice.solid_below(c));
         }
     }
@@ -262,27 +274,31 @@ impl World {
     /// The physical ternary code of the ring around cell index `c`.
     #[inline]
     fn ring_code(&self, c: usize) -> u16 {
-        let ring = self.lattice.ring();
-        let mut code = 0u16;
-        for (k, &off) in ring.iter().enumerate() {
-            code += self.lattice.code(c.wrapping_add_signed(off)) as u16 * POW3[k];
-        }
-        code
+        self.lattice.ring_code(c)
     }
 
     /// What module `m` observes now (SPEC section 3).
     #[inline]
     pub fn observe(&self, m: ModuleId) -> Observation {
+        self.observe_with_code(m).0
+    }
+
+    /// What module `m` observes, and the physical ring code it was taken from
+    /// (for [`World::try_move_with_code`], so that one action reads its ring once).
+    #[inline]
+    pub(crate) fn observe_with_code(&self, m: ModuleId) -> (Observation, u16) {
         let p = self.positions[m.index()];
-        let mut code = self.ring_code(self.lattice.index(p));
+        let ring = self.ring_code(self.lattice.index(p));
+        let mut code = ring;
         if self.config.ground == GroundMode::Hidden && p.y == 0 {
             // SE, S and SW are ground here; read them as empty.
             code -= 2 * (POW3[3] + POW3[4] + POW3[5]);
         }
-        match self.config.observation {
+        let observation = match self.config.observation {
             ObservationMode::Ternary => Observation(code),
             ObservationMode::Binary => Observation(self.tables.to_binary[code as usize] as u16),
-        }
+        };
+        (observation, ring)
     }
 
     /// Whether module `m` could execute `a` now. `Nop` always can.
@@ -293,7 +309,7 @@ impl World {
         match self.tables.verdict(self.config.motion, self.ring_code(c), dir.index()) {
             Verdict::Impossible => false,
             Verdict::Possible => true,
-            Verdict::NeedsSearch => self.search_move(p, dir, false),
+            Verdict::NeedsSearch => self.search_move(p, dir),
         }
     }
 
@@ -307,7 +323,7 @@ impl World {
             let ok = match self.tables.verdict(self.config.motion, code, dir.index()) {
                 Verdict::Impossible => false,
                 Verdict::Possible => true,
-                Verdict::NeedsSearch => self.search_move(p, dir, false),
+                Verdict::NeedsSearch => self.search_move(p, dir),
             };
             if ok {
                 set = set.with(Action::from(dir));
@@ -320,22 +336,34 @@ impl World {
     /// (SPEC section 4), then gravity settles the robot (section 5).
     #[inline]
     pub fn try_move(&mut self, m: ModuleId, a: Action) -> MoveOutcome {
+        let code = self.ring_code(self.lattice.index(self.positions[m.index()]));
+        self.try_move_with_code(m, a, code)
+    }
+
+    /// [`World::try_move`] with module `m`'s physical ring code already read
+    /// (by [`World::observe_with_code`]). The code must be current: nothing
+    /// may have changed the cells since it was read. In the episode loop only
+    /// the controller runs in between, and all it can do to the world is
+    /// [`World::legal_actions`], which leaves every cell as it found it.
+    #[inline]
+    pub(crate) fn try_move_with_code(&mut self, m: ModuleId, a: Action, code: u16) -> MoveOutcome {
         let p = self.positions[m.index()];
         let stay = MoveOutcome { moved: false, from: p, to: p, fall: 0 };
         let Some(dir) = a.direction() else { return stay };
         let c = self.lattice.index(p);
-        let ok = match self.tables.verdict(self.config.motion, self.ring_code(c), dir.index()) {
+        debug_assert_eq!(code, self.ring_code(c), "stale ring code for module {}", m.0);
+        let ok = match self.tables.verdict(self.config.motion, code, dir.index()) {
             Verdict::Impossible => false,
             Verdict::Possible => true,
-            Verdict::NeedsSearch => self.search_move(p, dir, true),
+            Verdict::NeedsSearch => self.search_move(p, dir),
         };
         if !ok {
             return stay;
         }
         let q = p.step(dir);
         let cq = c.wrapping_add_signed(self.lattice.ring()[dir.index()]);
-        self.lattice.set_code(c, EMPTY_CODE);
-        self.lattice.set_code(cq, MODULE);
+        self.lattice.remove_module(c);
+        self.lattice.place_module(cq);
         self.supported =
             self.supported - u32::from(self.lattice.solid_below(c)) + u32::from(self.lattice.solid_below(cq));
         self.positions[m.index()] = q;
@@ -370,9 +398,9 @@ impl World {
 
     /// Decides exactly whether moving the module at `p` towards `dir` keeps the
     /// robot connected, by searching from the pieces the ring test left apart.
-    /// With `commit`, a connected result leaves the move applied in the cells.
+    /// The cells are left as they were.
     #[cold]
-    fn search_move(&mut self, p: Pos, dir: Direction, commit: bool) -> bool {
+    fn search_move(&mut self, p: Pos, dir: Direction) -> bool {
         let c = self.lattice.index(p);
         let ring = *self.lattice.ring();
         let cq = c.wrapping_add_signed(ring[dir.index()]);
@@ -380,11 +408,17 @@ impl World {
         if self.mover_isolated(c, dir) {
             return false;
         }
-        if let Some(decided) = self.window_verdict(c, dir) {
-            if decided && commit {
-                self.lattice.set_code(c, EMPTY_CODE);
-                self.lattice.set_code(cq, MODULE);
-            }
+        let board = if self.positions.len() <= BOARD_MAX_MODULES {
+            board::connected_after_move(&self.positions, p, p.step(dir), motion == MotionModel::Free)
+        } else {
+            None
+        };
+        if board.is_some() {
+            self.search.calls += 1;
+            self.search.board_calls += 1;
+        }
+        let decided = board.or_else(|| self.window_verdict(c, dir));
+        if let Some(decided) = decided {
             return decided;
         }
         self.search.calls += 1;
@@ -412,15 +446,15 @@ impl World {
                 n += 1;
             }
         }
-        self.lattice.set_code(c, EMPTY_CODE);
-        self.lattice.set_code(cq, MODULE);
+        // Try the move in the cells for the search, then put the cells back
+        // (the ring codes are not updated for this trial; see `set_code_for_trial`).
+        self.lattice.set_code_for_trial(c, EMPTY_CODE);
+        self.lattice.set_code_for_trial(cq, MODULE);
         let moore = motion == MotionModel::Free;
         let steps: &[isize] = if moore { &ring } else { &[ring[0], ring[2], ring[4], ring[6]] };
         let connected = self.search.connected(&self.lattice, &seeds[..n], wanted.count_ones() as usize, steps);
-        if !connected || !commit {
-            self.lattice.set_code(cq, EMPTY_CODE);
-            self.lattice.set_code(c, MODULE);
-        }
+        self.lattice.set_code_for_trial(cq, EMPTY_CODE);
+        self.lattice.set_code_for_trial(c, MODULE);
         connected
     }
 }

@@ -4,6 +4,7 @@
 mod equivalence;
 mod gaps_update;
 mod masked_gradient;
+mod softmax;
 mod trainer;
 
 use modlearn_sim::{ActionEvent, Observer, World};

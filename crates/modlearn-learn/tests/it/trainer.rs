@@ -256,3 +256,30 @@ fn bad_policies_and_checkpoints_are_errors() {
     assert!(Trainer::resume(&s, &c, ckpt.clone()).is_ok());
     assert!(Trainer::from_checkpoint(ckpt).is_ok());
 }
+
+#[test]
+fn configs_round_trip_and_fill_defaults() {
+    let c: LearnConfig = serde_json::from_str(r#"{"algo":"dgaps","q":{"gamma":0.5}}"#).unwrap();
+    assert_eq!(c.algo, Algo::Dgaps);
+    assert_eq!(c.alpha, modlearn_learn::DEFAULT_ALPHA);
+    assert_eq!(c.q.gamma, 0.5);
+    assert_eq!(c.q.alpha, 0.1);
+    let mut full = igaps_config();
+    full.mask = Mask::Illegal;
+    let back: LearnConfig = serde_json::from_str(&serde_json::to_string(&full).unwrap()).unwrap();
+    assert_eq!(back, full);
+    assert!(serde_json::from_str::<LearnConfig>(r#"{"algo":"sarsa"}"#).is_err());
+    let s = spec(4);
+    let back: WorldSpec = serde_json::from_str(&serde_json::to_string(&s).unwrap()).unwrap();
+    assert_eq!(back, s);
+}
+
+/// Seeds run in parallel threads: trainers and policies must be `Send`.
+#[test]
+fn trainers_can_move_between_threads() {
+    fn is_send<T: Send>() {}
+    is_send::<Trainer>();
+    is_send::<Checkpoint>();
+    is_send::<PolicyFile>();
+    is_send::<modlearn_learn::PolicyController>();
+}

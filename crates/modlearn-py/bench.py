@@ -1,0 +1,110 @@
+#!/usr/bin/env python3
+"""Benchmarks of the Python package (report these figures in docs/python.md).
+
+1. AEC env: module-steps per second through agent_iter()/last()/step() with a
+   random policy (target >= 200,000/s);
+2. VecEnv: module-actions per second, AEC mode (one action per world per call)
+   and parallel mode (one turn per world per call) (target >= 5,000,000/s);
+3. modlearn.train against the CLI's `modlearn train` on the same config
+   (target: within 10%).
+
+    python crates/modlearn-py/bench.py [--cli target/release/modlearn] [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import random
+import subprocess
+import tempfile
+import time
+
+import numpy as np
+
+import modlearn
+from modlearn.env import aec_env
+
+
+def bench_aec(steps: int) -> float:
+    env = aec_env(seed=1)
+    rng = random.Random(0)
+    actions = [rng.randrange(9) for _ in range(4096)]
+    env.reset()
+    done = 0
+    k = 0
+    t = time.perf_counter()
+    while done < steps:
+        for agent in env.agent_iter():
+            obs, reward, termination, truncation, info = env.last()
+            if termination or truncation:
+                env.step(None)
+                continue
+            env.step(actions[k & 4095])
+            k += 1
+        done = k
+        env.reset()
+    return k / (time.perf_counter() - t)
+
+
+def bench_vec(num_envs: int, calls: int, mode: str, threads: bool) -> float:
+    v = modlearn.VecEnv(num_envs, mode=mode, seed=1, threads=threads)
+    v.reset()
+    rng = np.random.default_rng(0)
+    shape = (num_envs,) if mode == "aec" else (num_envs, v.num_modules)
+    acts = [rng.integers(0, 9, size=shape, dtype=np.int64) for _ in range(8)]
+    per_call = num_envs if mode == "aec" else num_envs * v.num_modules
+    t = time.perf_counter()
+    for i in range(calls):
+        v.step(acts[i & 7])
+    return calls * per_call / (time.perf_counter() - t)
+
+
+def bench_train(cli: str | None, episodes: int) -> dict:
+    cfg = {"episodes": episodes, "seed": 1, "threads": 1}
+    t = time.perf_counter()
+    s = modlearn.train(**cfg)
+    py_wall = time.perf_counter() - t
+    out = {"python_wall": py_wall, "python_actions_per_sec": s["runs"][0]["actions_per_sec"]}
+    if cli:
+        with tempfile.TemporaryDirectory() as d:
+            t = time.perf_counter()
+            subprocess.run(
+                [cli, "train", "--episodes", str(episodes), "--seed", "1", "--threads", "1", "--quiet", "--out", os.path.join(d, "r")],
+                check=True,
+                capture_output=True,
+            )
+            cli_wall = time.perf_counter() - t
+            with open(os.path.join(d, "r", "summary.json")) as f:
+                c = json.load(f)
+        out.update(cli_wall=cli_wall, cli_actions_per_sec=c["runs"][0]["actions_per_sec"])
+        out["ratio_wall"] = py_wall / cli_wall
+    return out
+
+
+def main() -> None:
+    p = argparse.ArgumentParser()
+    here = os.path.dirname(os.path.abspath(__file__))
+    default_cli = os.path.join(here, "..", "..", "target", "release", "modlearn")
+    p.add_argument("--cli", default=default_cli if os.path.exists(default_cli) else None)
+    p.add_argument("--quick", action="store_true")
+    a = p.parse_args()
+    q = a.quick
+    aec = max(bench_aec(100_000 if q else 400_000) for _ in range(1 if q else 3))
+    print(f"AEC env, last()/step(), random actions: {aec:,.0f} module-steps/s")
+    for mode in ("aec", "parallel"):
+        for b in (1024, 16384):
+            for threads in (False, True):
+                calls = max(10, (2_000_000 if q else 20_000_000) // (b * (1 if mode == "aec" else 9)))
+                r = bench_vec(b, calls, mode, threads)
+                print(f"VecEnv {mode:8} num_envs={b:<6} threads={threads!s:5}: {r:,.0f} module-actions/s")
+    t = bench_train(a.cli, 2000 if q else 20000)
+    line = f"modlearn.train (gaps, N=9, T=50, {2000 if q else 20000} episodes, 1 thread): {t['python_wall']:.2f} s, {t['python_actions_per_sec']:,.0f} actions/s"
+    if "cli_wall" in t:
+        line += f"; CLI {t['cli_wall']:.2f} s, {t['cli_actions_per_sec']:,.0f} actions/s; Python/CLI wall = {t['ratio_wall']:.3f}"
+    print(line)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,171 @@
+"""Checks of the config keys shared by every entry point.
+
+Every key is checked by name (unknown key -> TypeError, like an unexpected
+keyword argument, listing the known keys) and by type (-> TypeError); values
+are then checked by the Rust core (-> ValueError with the CLI's message).
+"""
+
+from __future__ import annotations
+
+import numbers
+import operator
+import os
+from typing import Any, Dict, Iterable, List, Tuple
+
+#: The world keys of ``modlearn run`` (and every other command).
+WORLD_KEYS = ("motion", "modules", "turns", "order", "observation", "ground", "scenario")
+
+#: The learning keys of ``modlearn train``.
+LEARN_KEYS = (
+    "algo",
+    "alpha",
+    "tau",
+    "mask",
+    "epsilon",
+    "gamma",
+    "q_alpha",
+    "exploration",
+    "schedule",
+    "stage_budget",
+    "block",
+)
+
+_STR_KEYS = {"motion", "order", "observation", "ground", "algo", "mask", "exploration"}
+_UINT_KEYS = {"modules", "turns", "stage_budget", "block", "episodes", "threads", "seed"}
+_FLOAT_KEYS = {"alpha", "tau", "epsilon", "gamma", "q_alpha"}
+_U64_MAX = 2**64 - 1
+_U32_MAX = 2**32 - 1
+
+
+def check_keys(config: Dict[str, Any], known: Iterable[str], what: str) -> None:
+    """Raises TypeError naming the first key of ``config`` not in ``known``."""
+    known = tuple(known)
+    for key in config:
+        if key not in known:
+            raise TypeError(
+                f"{what}: unknown config key {key!r} (known keys: {', '.join(sorted(known))})"
+            )
+
+
+def as_uint(key: str, value: Any, maximum: int = _U64_MAX) -> int:
+    """An integer in ``0..=maximum`` (bools and floats refused)."""
+    if isinstance(value, bool):
+        raise TypeError(f"{key} must be an int, not bool ({value!r})")
+    try:
+        v = operator.index(value)
+    except TypeError:
+        raise TypeError(f"{key} must be an int, not {type(value).__name__} ({value!r})") from None
+    if v < 0 or v > maximum:
+        raise ValueError(f"{key} must be in 0..={maximum}, not {v}")
+    return v
+
+
+def as_float(key: str, value: Any) -> float:
+    """A real number (bools and strings refused)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{key} must be a number, not {type(value).__name__} ({value!r})")
+    return float(value)
+
+
+def as_str(key: str, value: Any) -> str:
+    if not isinstance(value, str):
+        raise TypeError(f"{key} must be a str, not {type(value).__name__} ({value!r})")
+    return value
+
+
+def scenario_source(value: Any) -> Tuple[str, str]:
+    """``(name, text)`` of a scenario given as a path or as map text.
+
+    A ``str`` holding a newline is the map itself; any other ``str`` or an
+    ``os.PathLike`` is a file path.
+    """
+    if isinstance(value, str) and "\n" in value:
+        return ("<scenario>", value)
+    if isinstance(value, (str, os.PathLike)):
+        path = os.fspath(value)
+        try:
+            with open(path, encoding="utf-8") as f:
+                return (str(path), f.read())
+        except FileNotFoundError:
+            raise ValueError(
+                f"cannot read scenario {path}: no such file (a scenario given as map text must contain a newline)"
+            ) from None
+        except OSError as e:
+            raise ValueError(f"cannot read scenario {path}: {e}") from None
+    raise TypeError(f"scenario must be a path or the map's text, not {type(value).__name__}")
+
+
+def typed(config: Dict[str, Any]) -> Dict[str, Any]:
+    """The config with every value checked and converted for the Rust core."""
+    out: Dict[str, Any] = {}
+    for key, value in config.items():
+        if value is None:
+            continue
+        if key in _STR_KEYS:
+            out[key] = as_str(key, value)
+        elif key in ("turns",):
+            out[key] = as_uint(key, value, _U32_MAX)
+        elif key in _UINT_KEYS:
+            out[key] = as_uint(key, value)
+        elif key in _FLOAT_KEYS:
+            out[key] = as_float(key, value)
+        elif key == "scenario":
+            out[key] = scenario_source(value)
+        elif key == "schedule":
+            out[key] = uint_list("schedule", value)
+        else:
+            out[key] = value
+    return out
+
+
+def uint_list(key: str, value: Any) -> List[int]:
+    if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
+        raise TypeError(f"{key} must be a list of ints, not {type(value).__name__}")
+    return [as_uint(f"{key}[{i}]", v) for i, v in enumerate(value)]
+
+
+def parse_seeds(value: Any) -> List[int]:
+    """Seeds as a list of ints, or as the CLI writes them: ``"1..20"``, ``"1..=20"``, ``"1,5,9"``."""
+    if isinstance(value, str):
+        s = value.strip()
+        bad = ValueError(f"{value!r} is not a seed list (write '1..20', '1..=20' or '1,5,9')")
+        if ".." in s:
+            a, b = s.split("..", 1)
+            b = b[1:] if b.startswith("=") else b
+            try:
+                lo, hi = int(a.strip()), int(b.strip())
+            except ValueError:
+                raise bad from None
+            if hi < lo:
+                raise ValueError(f"empty seed range {value!r}")
+            return [as_uint("seed", x) for x in range(lo, hi + 1)]
+        try:
+            return [as_uint("seed", int(x.strip())) for x in s.split(",")]
+        except ValueError:
+            raise bad from None
+    seeds = uint_list("seeds", value)
+    if not seeds:
+        raise ValueError("seeds is empty")
+    return seeds
+
+
+def seed_of(config: Dict[str, Any], default: int = 1) -> int:
+    seed = config.pop("seed", None)
+    return default if seed is None else as_uint("seed", seed)
+
+
+def choice(key: str, value: Any, options: Tuple[str, ...]) -> str:
+    as_str(key, value)
+    if value not in options:
+        raise ValueError(f"unknown {key} {value!r} (expected one of: {', '.join(options)})")
+    return value
+
+
+def optional_bool(key: str, value: Any) -> bool:
+    if not isinstance(value, bool):
+        raise TypeError(f"{key} must be True or False, not {type(value).__name__}")
+    return value
+
+
+def world_of(config: Dict[str, Any]) -> Dict[str, Any]:
+    return typed({k: config[k] for k in WORLD_KEYS if k in config})

@@ -1,0 +1,158 @@
+"""Type stubs of the compiled core ``modlearn._modlearn`` (see src/*.rs)."""
+
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
+import numpy.typing as npt
+
+_Scenario = Tuple[str, str]  # (name for messages, map text)
+_Cell = Tuple[int, int]
+
+class Episode:
+    """One world stepped one module action at a time (the generator draws only
+    the world's randomness, in run_episode's order)."""
+
+    def __init__(
+        self,
+        seed: int = 1,
+        record: bool = False,
+        modules: Optional[int] = None,
+        turns: Optional[int] = None,
+        motion: Optional[str] = None,
+        order: Optional[str] = None,
+        observation: Optional[str] = None,
+        ground: Optional[str] = None,
+        scenario: Optional[_Scenario] = None,
+    ) -> None: ...
+    def reset(self, seed: Optional[int] = None) -> None: ...
+    def current(self) -> int:
+        """The next module to act, or -1 once the episode is over."""
+    def observe(self, m: int) -> int: ...
+    def digits(self, m: int) -> npt.NDArray[np.int64]: ...
+    def observe_all(self) -> List[int]: ...
+    def step(self, action: int) -> Tuple[int, int]:
+        """Returns (the actor's x change, the next actor or -1)."""
+    def step_turn(self, actions: Sequence[int]) -> List[int]:
+        """A whole turn, actions by module id; returns each module's x change."""
+    def legal_actions(self) -> List[bool]: ...
+    def last_event(self) -> Optional[Tuple[int, int, int, int, bool, _Cell, _Cell, int]]: ...
+    def trace(self) -> Optional[str]: ...
+    def picture(self) -> str: ...
+    def rgb(self, scale: int = 16) -> npt.NDArray[np.uint8]: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def turns(self) -> int: ...
+    @property
+    def turn(self) -> int: ...
+    @property
+    def slot(self) -> int: ...
+    @property
+    def done(self) -> bool: ...
+    @property
+    def reward(self) -> float: ...
+    @property
+    def local_rewards(self) -> List[int]: ...
+    @property
+    def order(self) -> List[int]: ...
+    @property
+    def positions(self) -> List[_Cell]: ...
+    @property
+    def obstacles(self) -> List[_Cell]: ...
+    @property
+    def start_cells(self) -> List[_Cell]: ...
+    @property
+    def motion(self) -> str: ...
+    @property
+    def observation(self) -> str: ...
+    @property
+    def ground(self) -> str: ...
+    @property
+    def order_mode(self) -> str: ...
+    @property
+    def observation_size(self) -> int: ...
+
+class VecEnvCore:
+    def __init__(
+        self,
+        num_envs: int,
+        seed: int = 1,
+        parallel: bool = False,
+        digits: bool = False,
+        global_reward: bool = False,
+        threads: bool = True,
+        modules: Optional[int] = None,
+        turns: Optional[int] = None,
+        motion: Optional[str] = None,
+        order: Optional[str] = None,
+        observation: Optional[str] = None,
+        ground: Optional[str] = None,
+        scenario: Optional[_Scenario] = None,
+    ) -> None: ...
+    def reset(self) -> object: ...
+    def step(
+        self, actions: npt.NDArray[np.int64]
+    ) -> Tuple[npt.NDArray[np.int64], npt.NDArray[np.float64], npt.NDArray[np.bool_], npt.NDArray[np.int64]]: ...
+    def step_turn(
+        self, actions: npt.NDArray[np.int64]
+    ) -> Tuple[npt.NDArray[np.int64], npt.NDArray[np.float64], npt.NDArray[np.bool_]]: ...
+    def episode_returns(self) -> npt.NDArray[np.float64]: ...
+    def episode_counts(self) -> npt.NDArray[np.uint64]: ...
+    def positions(self, i: int) -> List[_Cell]: ...
+    def rgb(self, i: int, scale: int = 16) -> npt.NDArray[np.uint8]: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def observation_size(self) -> int: ...
+    @property
+    def turns(self) -> int: ...
+
+def train(
+    *,
+    episodes: int = 20000,
+    seeds: List[int] = ...,
+    threads: int = 0,
+    with_rewards: bool = False,
+    with_policy: bool = False,
+    algo: Optional[str] = None,
+    alpha: Optional[float] = None,
+    tau: Optional[float] = None,
+    mask: Optional[str] = None,
+    epsilon: Optional[float] = None,
+    gamma: Optional[float] = None,
+    q_alpha: Optional[float] = None,
+    exploration: Optional[str] = None,
+    schedule: Optional[List[int]] = None,
+    stage_budget: Optional[int] = None,
+    block: Optional[int] = None,
+    modules: Optional[int] = None,
+    turns: Optional[int] = None,
+    motion: Optional[str] = None,
+    order: Optional[str] = None,
+    observation: Optional[str] = None,
+    ground: Optional[str] = None,
+    scenario: Optional[_Scenario] = None,
+) -> str:
+    """summary.json's text."""
+
+def run(
+    *,
+    controller_name: str,
+    controller: Optional[str] = None,
+    table: Optional[List[int]] = None,
+    policy_json: Optional[str] = None,
+    greedy: bool = False,
+    episodes: int = 1000,
+    seed: int = 1,
+    trace: bool = False,
+    modules: Optional[int] = None,
+    turns: Optional[int] = None,
+    motion: Optional[str] = None,
+    order: Optional[str] = None,
+    observation: Optional[str] = None,
+    ground: Optional[str] = None,
+    scenario: Optional[_Scenario] = None,
+) -> Tuple[str, Optional[str]]: ...
+def gait_table(name: str, motion: str = "free", observation: str = "binary") -> List[int]: ...

@@ -1,0 +1,340 @@
+//! [`Episode`]: one world stepped one module action at a time, for the
+//! PettingZoo environments. The world, the turn order and the generator all
+//! live here, in Rust; Python only passes actions in and reads values out.
+
+use crate::setup::WorldOpts;
+use modlearn_sim::{Action, Observer, Pos, SimRng, Stepper, TraceWriter, World, rng_from_seed};
+use numpy::ndarray::Array3;
+use numpy::{IntoPyArray, PyArray1, PyArray3};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+
+/// The names of the nine actions, for messages.
+pub const ACTION_NAMES: &str = "0 N, 1 NE, 2 E, 3 SE, 4 S, 5 SW, 6 W, 7 NW, 8 NOP";
+
+/// Checks an action index from Python.
+#[inline]
+pub fn action(a: i64) -> PyResult<Action> {
+    if (0..9).contains(&a) {
+        Ok(Action::ALL[a as usize])
+    } else {
+        Err(PyValueError::new_err(format!("action {a} is outside 0..=8 ({ACTION_NAMES})")))
+    }
+}
+
+/// An episode of one world, stepped from outside (SPEC section 6).
+///
+/// The generator `rng_from_seed(seed)` draws only the world's randomness (the
+/// start permutation and the turn orders), in the same sequence as
+/// `World::run_episode`; so under a fixed action sequence the episode equals
+/// the CLI's for the same seed.
+#[pyclass(module = "modlearn._modlearn")]
+pub struct Episode {
+    stepper: Stepper,
+    rng: SimRng,
+    record: bool,
+    trace: Option<TraceWriter<Vec<u8>>>,
+    trace_text: String,
+    last: Option<modlearn_sim::ActionEvent>,
+}
+
+impl Episode {
+    fn finish_trace(&mut self) {
+        if let Some(mut tw) = self.trace.take() {
+            let outcome = self.stepper.outcome();
+            tw.episode_end(self.stepper.world(), &outcome);
+            let bytes = tw.finish().unwrap_or_default();
+            self.trace_text = String::from_utf8(bytes).unwrap_or_default();
+        }
+    }
+
+    fn world(&self) -> &World {
+        self.stepper.world()
+    }
+
+    fn check_module(&self, m: usize) -> PyResult<modlearn_sim::ModuleId> {
+        if m < self.world().len() {
+            Ok(modlearn_sim::ModuleId(m as u32))
+        } else {
+            Err(PyValueError::new_err(format!("module {m} does not exist (the robot has {})", self.world().len())))
+        }
+    }
+
+    fn step_one(&mut self, a: Action) -> PyResult<i32> {
+        let event = self
+            .stepper
+            .step(a, &mut self.rng)
+            .ok_or_else(|| PyRuntimeError::new_err("the episode is over: call reset() first"))?;
+        if let Some(tw) = self.trace.as_mut() {
+            tw.action(self.stepper.world(), &event);
+        }
+        self.last = Some(event);
+        if self.stepper.is_done() {
+            self.finish_trace();
+        }
+        Ok(event.outcome.to.x - event.outcome.from.x)
+    }
+}
+
+/// An action event as Python sees it: `(turn, module, obs, action, moved, from, to, fall)`.
+type EventTuple = (u32, u32, u16, usize, bool, (i32, i32), (i32, i32), u32);
+
+fn cells(ps: &[Pos]) -> Vec<(i32, i32)> {
+    ps.iter().map(|p| (p.x, p.y)).collect()
+}
+
+#[pymethods]
+impl Episode {
+    #[new]
+    #[pyo3(signature = (seed=1, record=false, modules=None, turns=None, motion=None, order=None, observation=None, ground=None, scenario=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        seed: u64,
+        record: bool,
+        modules: Option<usize>,
+        turns: Option<u32>,
+        motion: Option<String>,
+        order: Option<String>,
+        observation: Option<String>,
+        ground: Option<String>,
+        scenario: Option<(String, String)>,
+    ) -> PyResult<Episode> {
+        let opts = WorldOpts { modules, turns, motion, order, observation, ground, scenario };
+        let world = opts.resolve()?.world()?;
+        Ok(Episode {
+            stepper: Stepper::new(world),
+            rng: rng_from_seed(seed),
+            record,
+            trace: None,
+            trace_text: String::new(),
+            last: None,
+        })
+    }
+
+    /// Starts a fresh episode; `seed` re-seeds the generator, else it continues.
+    #[pyo3(signature = (seed=None))]
+    fn reset(&mut self, seed: Option<u64>) {
+        if let Some(s) = seed {
+            self.rng = rng_from_seed(s);
+        }
+        self.stepper.reset(&mut self.rng);
+        self.last = None;
+        self.trace_text.clear();
+        self.trace = None;
+        if self.record {
+            let mut tw = TraceWriter::new(Vec::new());
+            tw.episode_start(self.stepper.world());
+            self.trace = Some(tw);
+        }
+    }
+
+    /// The next module to act, or -1 once the episode is over.
+    #[inline]
+    fn current(&self) -> i64 {
+        self.stepper.current().map_or(-1, |m| m.0 as i64)
+    }
+
+    /// Module `m`'s observation index now.
+    #[inline]
+    fn observe(&self, m: usize) -> PyResult<u16> {
+        Ok(self.world().observe(self.check_module(m)?).0)
+    }
+
+    /// Module `m`'s 8 neighbour codes now (N, NE, E, SE, S, SW, W, NW).
+    fn digits<'py>(&self, py: Python<'py>, m: usize) -> PyResult<Bound<'py, PyArray1<i64>>> {
+        let o = self.world().observe(self.check_module(m)?);
+        let d = o.digits(self.world().config().observation);
+        Ok(d.iter().map(|&x| x as i64).collect::<Vec<_>>().into_pyarray(py))
+    }
+
+    /// Every module's observation index now, by id.
+    fn observe_all(&self) -> Vec<u16> {
+        let w = self.world();
+        (0..w.len() as u32).map(|m| w.observe(modlearn_sim::ModuleId(m)).0).collect()
+    }
+
+    /// The next module tries `action` (0..=8); returns `(dx, next)`: the
+    /// module's own change in x, and the next module to act (-1 at the end).
+    #[inline]
+    fn step(&mut self, action: i64) -> PyResult<(i32, i64)> {
+        let a = crate::episode::action(action)?;
+        let dx = self.step_one(a)?;
+        Ok((dx, self.current()))
+    }
+
+    /// A whole turn, Parallel-style: `actions[m]` is module m's action, all
+    /// chosen beforehand; they execute in this turn's order (a move that has
+    /// become impossible is not executed). Returns each module's change in x.
+    fn step_turn(&mut self, actions: Vec<i64>) -> PyResult<Vec<i32>> {
+        let n = self.world().len();
+        if actions.len() != n {
+            return Err(PyValueError::new_err(format!("expected {n} actions (one per module), got {}", actions.len())));
+        }
+        if self.stepper.slot() != 0 {
+            return Err(PyRuntimeError::new_err("step_turn() in the middle of a turn"));
+        }
+        let acts = actions.iter().map(|&a| action(a)).collect::<PyResult<Vec<_>>>()?;
+        let mut dx = vec![0; n];
+        for _ in 0..n {
+            let m = self.stepper.current().ok_or_else(|| PyRuntimeError::new_err("the episode is over"))?;
+            dx[m.index()] += self.step_one(acts[m.index()])?;
+        }
+        Ok(dx)
+    }
+
+    /// The actions possible for the next actor now, as 9 flags (NOP always).
+    fn legal_actions(&mut self) -> Vec<bool> {
+        let set = self.stepper.legal_actions();
+        Action::ALL.iter().map(|&a| set.contains(a)).collect()
+    }
+
+    /// The last action as `(turn, module, obs, action, moved, from, to, fall)`.
+    fn last_event(&self) -> Option<EventTuple> {
+        self.last.map(|e| {
+            let o = e.outcome;
+            (
+                e.turn,
+                e.module.0,
+                e.observation.0,
+                e.action.index(),
+                o.moved,
+                (o.from.x, o.from.y),
+                (o.to.x, o.to.y),
+                o.fall,
+            )
+        })
+    }
+
+    /// The SPEC section 11 trace of the last finished episode (JSON Lines),
+    /// or `None` while it runs (recording only).
+    fn trace(&self) -> PyResult<Option<String>> {
+        if !self.record {
+            return Err(PyRuntimeError::new_err("this episode does not record: create it with record=True"));
+        }
+        Ok((self.trace.is_none() && !self.trace_text.is_empty()).then(|| self.trace_text.clone()))
+    }
+
+    /// An ASCII picture of the world (`o` module, `#` obstacle, `=` ground).
+    fn picture(&self) -> String {
+        self.world().picture()
+    }
+
+    /// An RGB picture, `scale` pixels per cell, as a (H, W, 3) uint8 array.
+    #[pyo3(signature = (scale=16))]
+    fn rgb<'py>(&self, py: Python<'py>, scale: usize) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        if scale == 0 || scale > 256 {
+            return Err(PyValueError::new_err("scale must be in 1..=256"));
+        }
+        Ok(render_rgb(self.world(), scale).into_pyarray(py))
+    }
+
+    #[getter]
+    fn n(&self) -> usize {
+        self.world().len()
+    }
+    #[getter]
+    fn turns(&self) -> u32 {
+        self.world().config().turns
+    }
+    #[getter]
+    fn turn(&self) -> u32 {
+        self.stepper.turn()
+    }
+    #[getter]
+    fn slot(&self) -> usize {
+        self.stepper.slot()
+    }
+    #[getter]
+    fn done(&self) -> bool {
+        self.stepper.is_done()
+    }
+    /// The global reward so far, X(now) − X(0).
+    #[getter]
+    fn reward(&self) -> f64 {
+        self.stepper.reward()
+    }
+    #[getter]
+    fn local_rewards(&self) -> Vec<i32> {
+        self.stepper.local_rewards().to_vec()
+    }
+    /// This turn's order of module ids.
+    #[getter]
+    fn order(&self) -> Vec<u32> {
+        self.stepper.order().to_vec()
+    }
+    #[getter]
+    fn positions(&self) -> Vec<(i32, i32)> {
+        cells(self.world().positions())
+    }
+    #[getter]
+    fn obstacles(&self) -> Vec<(i32, i32)> {
+        cells(self.world().obstacles())
+    }
+    #[getter]
+    fn start_cells(&self) -> Vec<(i32, i32)> {
+        cells(self.world().start_cells())
+    }
+    #[getter]
+    fn motion(&self) -> &'static str {
+        self.world().config().motion.name()
+    }
+    #[getter]
+    fn observation(&self) -> &'static str {
+        self.world().config().observation.name()
+    }
+    #[getter]
+    fn ground(&self) -> &'static str {
+        self.world().config().ground.name()
+    }
+    #[getter]
+    fn order_mode(&self) -> &'static str {
+        self.world().config().order.name()
+    }
+    #[getter]
+    fn observation_size(&self) -> usize {
+        self.world().config().observation.size()
+    }
+}
+
+/// Draws the world as in `World::picture` (one cell of border, a ground row
+/// below), `scale` pixels per cell.
+pub fn render_rgb(world: &World, scale: usize) -> Array3<u8> {
+    const EMPTY: [u8; 3] = [250, 250, 247];
+    const GRID: [u8; 3] = [225, 225, 220];
+    const MODULE: [u8; 3] = [52, 101, 164];
+    const OBSTACLE: [u8; 3] = [85, 87, 83];
+    const GROUND: [u8; 3] = [143, 89, 2];
+    let all = || world.positions().iter().chain(world.obstacles());
+    let xmin = all().map(|p| p.x).min().unwrap_or(0) - 1;
+    let xmax = all().map(|p| p.x).max().unwrap_or(0) + 1;
+    let ymax = all().map(|p| p.y).max().unwrap_or(0) + 1;
+    let (cols, rows) = ((xmax - xmin + 1) as usize, (ymax + 2) as usize);
+    let mut img = Array3::<u8>::zeros((rows * scale, cols * scale, 3));
+    let modules: std::collections::HashSet<Pos> = world.positions().iter().copied().collect();
+    let obstacles: std::collections::HashSet<Pos> = world.obstacles().iter().copied().collect();
+    for r in 0..rows {
+        let y = ymax - r as i32;
+        for c in 0..cols {
+            let p = Pos::new(xmin + c as i32, y);
+            let (fill, inset) = if y < 0 {
+                (GROUND, false)
+            } else if modules.contains(&p) {
+                (MODULE, true)
+            } else if obstacles.contains(&p) {
+                (OBSTACLE, false)
+            } else {
+                (EMPTY, true)
+            };
+            for dy in 0..scale {
+                for dx in 0..scale {
+                    let edge = scale >= 4 && (dx == 0 || dy == 0 || dx == scale - 1 || dy == scale - 1);
+                    let px = if inset && edge { GRID } else { fill };
+                    for (k, &v) in px.iter().enumerate() {
+                        img[[r * scale + dy, c * scale + dx, k]] = v;
+                    }
+                }
+            }
+        }
+    }
+    img
+}

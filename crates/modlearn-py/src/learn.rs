@@ -1,0 +1,404 @@
+//! `modlearn.train` and `modlearn.run`: the CLI's `modlearn train` and
+//! `modlearn run` from Python, with the GIL released while Rust works.
+//!
+//! The summary is built as the CLI builds `summary.json`
+//! (crates/modlearn-cli/src/train.rs: `run_seed`, `final_mean_reward`,
+//! `summary_json`); the CLI is a binary crate, so the logic is copied here and
+//! tests/test_cli_equality.py checks that both give the same summary.
+
+use crate::setup::{Resolved, WorldOpts};
+use modlearn_learn::{Algo, Convergence, EvalMode, Exploration, LearnConfig, Mask, PolicyFile, StageReport, Trainer};
+use modlearn_sim::{
+    Controller, ObservationMode, RandomController, RuleTable, TraceWriter, World, percent_of_t, rng_from_seed,
+};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
+use pyo3::prelude::*;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// The learning settings of `modlearn.train` (the flags of `modlearn train`).
+#[derive(Clone, Debug, Default)]
+pub struct LearnOpts {
+    pub algo: Option<String>,
+    pub alpha: Option<f64>,
+    pub tau: Option<f64>,
+    pub mask: Option<String>,
+    pub epsilon: Option<f64>,
+    pub gamma: Option<f64>,
+    pub q_alpha: Option<f64>,
+    pub exploration: Option<String>,
+    pub schedule: Option<Vec<usize>>,
+    pub stage_budget: Option<u64>,
+    pub block: Option<usize>,
+}
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+impl LearnOpts {
+    fn resolve(&self, n: usize, turns: u32) -> PyResult<LearnConfig> {
+        let mut l = LearnConfig::default();
+        if let Some(v) = &self.algo {
+            l.algo = v.parse::<Algo>().map_err(value_error)?;
+        }
+        if let Some(v) = self.alpha {
+            l.alpha = v;
+        }
+        if let Some(v) = self.tau {
+            l.tau = v;
+        }
+        if let Some(v) = &self.mask {
+            l.mask = v.parse::<Mask>().map_err(value_error)?;
+        }
+        if let Some(v) = self.epsilon {
+            l.q.epsilon = v;
+        }
+        if let Some(v) = self.gamma {
+            l.q.gamma = v;
+        }
+        if let Some(v) = self.q_alpha {
+            l.q.alpha = v;
+        }
+        if let Some(v) = &self.exploration {
+            l.q.exploration = v.parse::<Exploration>().map_err(value_error)?;
+        }
+        if let Some(v) = &self.schedule {
+            l.schedule = Some(v.clone());
+        }
+        if let Some(v) = self.stage_budget {
+            l.stage_budget = v;
+        }
+        if let Some(v) = self.block {
+            l.convergence.block = v;
+        }
+        // As the CLI: every default made explicit (this changes no number).
+        l.convergence.epsilon = Some(l.convergence.resolve(turns).epsilon);
+        if l.algo == Algo::Igaps {
+            l.schedule = Some(l.schedule_for(n));
+        }
+        l.validate(n, turns).map_err(value_error)?;
+        Ok(l)
+    }
+}
+
+/// One seed's result, serialised as the CLI's `SeedRun`.
+#[derive(Clone, Debug, Serialize)]
+struct SeedRun {
+    seed: u64,
+    converged: bool,
+    verdict: String,
+    episodes_to_convergence: Option<u64>,
+    final_mean_reward: f64,
+    percent_of_t: f64,
+    episodes: u64,
+    wall_seconds: f64,
+    actions_per_sec: f64,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    stages: Vec<StageReport>,
+    #[serde(skip)]
+    rewards: Vec<f64>,
+    #[serde(skip)]
+    policy: Option<PolicyFile>,
+}
+
+fn verdict_name(v: &Convergence) -> &'static str {
+    match v {
+        Convergence::Converged { .. } => "converged",
+        Convergence::DidNotConverge => "did not converge",
+        Convergence::DidNotLearn => "did not learn",
+    }
+}
+
+/// SPEC section 9's `L`: the mean reward of the last `K` blocks of `W`, or of all.
+fn final_mean_reward(rewards: &[f64], learn: &LearnConfig) -> f64 {
+    let n = (learn.convergence.block * learn.convergence.plateau_blocks).min(rewards.len()).max(1);
+    let tail = &rewards[rewards.len().saturating_sub(n)..];
+    tail.iter().sum::<f64>() / tail.len().max(1) as f64
+}
+
+/// Mean and sample standard deviation, as the CLI's `output::mean_std`.
+fn mean_std(xs: &[f64]) -> (f64, f64) {
+    if xs.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let n = xs.len() as f64;
+    let mean = xs.iter().sum::<f64>() / n;
+    if xs.len() < 2 {
+        return (mean, 0.0);
+    }
+    let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (mean, var.sqrt())
+}
+
+/// One seed, in blocks of `W` episodes as the CLI (so that a stop request is
+/// seen at a block boundary); the results do not depend on the blocking.
+fn run_seed(
+    resolved: &Resolved,
+    learn: &LearnConfig,
+    episodes: u64,
+    seed: u64,
+    stop: &AtomicBool,
+) -> Result<Option<SeedRun>, String> {
+    let mut trainer = Trainer::new(&resolved.spec, learn, seed).map_err(|e| e.to_string())?;
+    let block = learn.convergence.block.max(1) as u64;
+    let actions_before = trainer.actions();
+    let mut compute = 0.0;
+    while trainer.episodes_done() < episodes && !trainer.is_finished() {
+        if stop.load(Ordering::Relaxed) {
+            return Ok(None);
+        }
+        let next = (trainer.episodes_done() / block + 1) * block;
+        let t = Instant::now();
+        trainer.run_until(next.min(episodes), |_| {});
+        compute += t.elapsed().as_secs_f64();
+    }
+    let report = trainer.convergence();
+    let rewards = trainer.rewards().to_vec();
+    let final_mean = final_mean_reward(&rewards, learn);
+    let turns = resolved.spec.config.turns;
+    let actions = trainer.actions() - actions_before;
+    Ok(Some(SeedRun {
+        seed,
+        converged: report.convergence.is_converged(),
+        verdict: verdict_name(&report.convergence).to_string(),
+        episodes_to_convergence: report.convergence.episodes(),
+        final_mean_reward: final_mean,
+        percent_of_t: percent_of_t(final_mean, turns),
+        episodes: trainer.episodes_done(),
+        wall_seconds: compute,
+        actions_per_sec: if compute > 0.0 { actions as f64 / compute } else { 0.0 },
+        stages: trainer.stages().to_vec(),
+        rewards,
+        policy: Some(trainer.policy()),
+    }))
+}
+
+fn summary_json(resolved: &Resolved, learn: &LearnConfig, episodes: u64, runs: &[SeedRun]) -> serde_json::Value {
+    let finals: Vec<f64> = runs.iter().map(|r| r.final_mean_reward).collect();
+    let (fm, fs) = mean_std(&finals);
+    let conv: Vec<f64> = runs.iter().filter_map(|r| r.episodes_to_convergence).map(|e| e as f64).collect();
+    let (cm, cs) = mean_std(&conv);
+    let finite = |x: f64| if x.is_finite() { serde_json::json!(x) } else { serde_json::Value::Null };
+    let turns = resolved.spec.config.turns;
+    serde_json::json!({
+        "algo": learn.algo.name(),
+        "modules": resolved.spec.modules(),
+        "turns": turns,
+        "motion": resolved.spec.config.motion.name(),
+        "episodes": episodes,
+        "runs": runs,
+        "aggregate": {
+            "seeds": runs.len(),
+            "converged": conv.len(),
+            "final_mean_reward": finite(fm),
+            "final_std_reward": finite(fs),
+            "percent_of_t": finite(percent_of_t(fm, turns)),
+            "episodes_to_convergence_mean": finite(cm),
+            "episodes_to_convergence_std": finite(cs),
+        }
+    })
+}
+
+/// Runs `work` with the GIL released on a helper thread while this thread
+/// watches for Ctrl-C (Python signal handlers run only with the GIL, on the
+/// main thread). On an interrupt, `stop` is raised and KeyboardInterrupt returned.
+fn detached<T: Send>(py: Python<'_>, stop: &AtomicBool, work: impl FnOnce() -> T + Send) -> PyResult<T> {
+    let mut interrupted = None;
+    let out = py.detach(|| {
+        std::thread::scope(|s| {
+            let (tx, rx) = std::sync::mpsc::channel();
+            s.spawn(move || {
+                let _ = tx.send(work());
+            });
+            loop {
+                match rx.recv_timeout(Duration::from_millis(50)) {
+                    Ok(v) => return Some(v),
+                    Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => return None,
+                    Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                        if interrupted.is_none()
+                            && let Err(e) = Python::attach(|py| py.check_signals())
+                        {
+                            stop.store(true, Ordering::Relaxed);
+                            interrupted = Some(e);
+                        }
+                    }
+                }
+            }
+        })
+    });
+    if let Some(e) = interrupted {
+        return Err(e);
+    }
+    out.ok_or_else(|| PyKeyboardInterrupt::new_err("training stopped"))
+}
+
+/// Trains as `modlearn train` does and returns summary.json's text, plus each
+/// seed's reward history and policy (JSON) when asked.
+#[allow(clippy::too_many_arguments)]
+pub fn train(
+    py: Python<'_>,
+    world: WorldOpts,
+    learn: LearnOpts,
+    episodes: u64,
+    seeds: Vec<u64>,
+    threads: usize,
+    with_rewards: bool,
+    with_policy: bool,
+) -> PyResult<String> {
+    if episodes == 0 {
+        return Err(PyValueError::new_err("episodes must be at least 1"));
+    }
+    if seeds.is_empty() {
+        return Err(PyValueError::new_err("no seeds"));
+    }
+    let resolved = world.resolve()?;
+    resolved.spec.build(None).map_err(value_error)?;
+    let learn = learn.resolve(resolved.shape.len(), resolved.config.turns)?;
+    let stop = AtomicBool::new(false);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(value_error)?;
+    let outcomes = detached(py, &stop, || {
+        pool.install(|| {
+            seeds.par_iter().map(|&seed| run_seed(&resolved, &learn, episodes, seed, &stop)).collect::<Vec<_>>()
+        })
+    })?;
+    let mut runs = Vec::new();
+    for o in outcomes {
+        match o.map_err(value_error)? {
+            Some(r) => runs.push(r),
+            None => return Err(PyKeyboardInterrupt::new_err("training stopped")),
+        }
+    }
+    let mut summary = summary_json(&resolved, &learn, episodes, &runs);
+    if with_rewards || with_policy {
+        let extra = summary["runs"].as_array_mut().expect("runs");
+        for (v, r) in extra.iter_mut().zip(&runs) {
+            if with_rewards {
+                v["rewards"] = serde_json::json!(r.rewards);
+            }
+            if with_policy && let Some(p) = &r.policy {
+                v["policy"] = serde_json::to_value(p).map_err(value_error)?;
+            }
+        }
+    }
+    serde_json::to_string(&summary).map_err(value_error)
+}
+
+/// A controller by name, as the CLI's `policy::controller`; or a rule table.
+pub enum ControllerSpec {
+    Name(String),
+    Table(Vec<i64>),
+    Policy { json: String, greedy: bool },
+}
+
+fn build_controller(spec: &ControllerSpec, world: &World) -> PyResult<Box<dyn Controller + Send>> {
+    let cfg = world.config();
+    let load = |json: &str| -> PyResult<PolicyFile> {
+        let p: PolicyFile =
+            serde_json::from_str(json).map_err(|e| value_error(format!("not a modlearn policy file: {e}")))?;
+        p.validate().map_err(|e| value_error(format!("not a usable policy: {e}")))?;
+        Ok(p)
+    };
+    Ok(match spec {
+        ControllerSpec::Name(name) => match name.as_str() {
+            "random" => Box::new(RandomController),
+            "hand-fast" => Box::new(modlearn_gaits::hand_fast(cfg.motion, cfg.observation)),
+            "hand-shape" => Box::new(modlearn_gaits::hand_shape(cfg.motion, cfg.observation)),
+            other => {
+                return Err(value_error(format!(
+                    "unknown controller `{other}` (expected one of: random, hand-fast, hand-shape, policy:FILE, greedy:FILE, or a table of actions by observation)"
+                )));
+            }
+        },
+        ControllerSpec::Policy { json, greedy } => {
+            let mode = if *greedy { EvalMode::Greedy } else { EvalMode::Stochastic };
+            Box::new(load(json)?.controller(world, mode).map_err(value_error)?)
+        }
+        ControllerSpec::Table(actions) => Box::new(table(actions, cfg.observation)?),
+    })
+}
+
+/// A rule table from a list of actions indexed by observation.
+pub fn table(actions: &[i64], mode: ObservationMode) -> PyResult<RuleTable> {
+    if actions.len() != mode.size() {
+        return Err(value_error(format!(
+            "a controller table needs one action per observation: {} for {} observations, got {}",
+            mode.size(),
+            mode,
+            actions.len()
+        )));
+    }
+    let mut t = RuleTable::new(mode);
+    for (o, &a) in actions.iter().enumerate() {
+        t.set(modlearn_sim::Observation(o as u16), crate::episode::action(a)?);
+    }
+    Ok(t)
+}
+
+/// The actions of a hand-designed gait, indexed by observation.
+pub fn gait_table(name: &str, motion: &str, observation: &str) -> PyResult<Vec<u8>> {
+    let motion = motion.parse().map_err(value_error)?;
+    let mode: ObservationMode = observation.parse().map_err(value_error)?;
+    let t = match name {
+        "hand-fast" => modlearn_gaits::hand_fast(motion, mode),
+        "hand-shape" => modlearn_gaits::hand_shape(motion, mode),
+        other => return Err(value_error(format!("unknown gait `{other}` (expected hand-fast or hand-shape)"))),
+    };
+    Ok((0..mode.size()).map(|o| t.action(modlearn_sim::Observation(o as u16)).index() as u8).collect())
+}
+
+/// Runs episodes as `modlearn run --json` does; returns its JSON (plus the
+/// rewards) and the first episode's trace if asked.
+#[allow(clippy::too_many_arguments)]
+pub fn run(
+    py: Python<'_>,
+    world: WorldOpts,
+    controller: ControllerSpec,
+    controller_name: String,
+    episodes: usize,
+    seed: u64,
+    trace: bool,
+) -> PyResult<(String, Option<String>)> {
+    if episodes == 0 {
+        return Err(PyValueError::new_err("episodes must be at least 1"));
+    }
+    let resolved = world.resolve()?;
+    let mut w = resolved.world()?;
+    let mut ctrl = build_controller(&controller, &w)?;
+    let stop = AtomicBool::new(false);
+    let (rewards, wall, trace_text) = detached(py, &stop, || {
+        let mut rng = rng_from_seed(seed);
+        let mut rewards = Vec::with_capacity(episodes);
+        let started = Instant::now();
+        let mut trace_text = None;
+        if trace {
+            let mut tw = TraceWriter::new(Vec::new());
+            rewards.push(w.run_episode(&mut ctrl, &mut rng, &mut tw).reward);
+            trace_text = Some(String::from_utf8(tw.finish().unwrap_or_default()).unwrap_or_default());
+        }
+        while rewards.len() < episodes && !stop.load(Ordering::Relaxed) {
+            rewards.push(w.run_episode(&mut ctrl, &mut rng, &mut ()).reward);
+        }
+        (rewards, started.elapsed().as_secs_f64(), trace_text)
+    })?;
+    let (mean, std) = mean_std(&rewards);
+    let turns = resolved.config.turns;
+    let v = serde_json::json!({
+        "episodes": episodes,
+        "modules": w.len(),
+        "turns": turns,
+        "motion": resolved.config.motion.name(),
+        "observation": resolved.config.observation.name(),
+        "controller": controller_name,
+        "seed": seed,
+        "mean_reward": mean,
+        "std_reward": std,
+        "percent_of_t": percent_of_t(mean, turns),
+        "std_percent_of_t": percent_of_t(std, turns),
+        "wall_seconds": wall,
+        "rewards": rewards,
+    });
+    Ok((serde_json::to_string(&v).map_err(value_error)?, trace_text))
+}

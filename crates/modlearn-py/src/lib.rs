@@ -1,0 +1,110 @@
+//! The Rust core of the `modlearn` Python package (module `modlearn._modlearn`).
+//!
+//! - [`episode::Episode`]: one world stepped one module action at a time,
+//!   behind `modlearn.env.aec_env` and `modlearn.env.parallel_env`;
+//! - [`vec::VecEnvCore`]: many worlds per call with numpy arrays, behind `modlearn.VecEnv`;
+//! - `train` / `run`: the CLI's `modlearn train` / `modlearn run`, with the GIL released.
+//!
+//! Config keys are checked by name and type in the Python layer
+//! (`python/modlearn/_config.py`); values are checked here and refused with
+//! `ValueError`. Nothing here panics on user input.
+
+mod episode;
+mod learn;
+mod setup;
+mod vec;
+
+use learn::{ControllerSpec, LearnOpts};
+use pyo3::prelude::*;
+use setup::WorldOpts;
+
+/// `modlearn.train`'s core: returns summary.json's text.
+#[pyfunction]
+#[pyo3(signature = (*, episodes=20_000, seeds=vec![1], threads=0, with_rewards=false, with_policy=false,
+    algo=None, alpha=None, tau=None, mask=None, epsilon=None, gamma=None, q_alpha=None, exploration=None,
+    schedule=None, stage_budget=None, block=None,
+    modules=None, turns=None, motion=None, order=None, observation=None, ground=None, scenario=None))]
+#[allow(clippy::too_many_arguments)]
+fn train(
+    py: Python<'_>,
+    episodes: u64,
+    seeds: Vec<u64>,
+    threads: usize,
+    with_rewards: bool,
+    with_policy: bool,
+    algo: Option<String>,
+    alpha: Option<f64>,
+    tau: Option<f64>,
+    mask: Option<String>,
+    epsilon: Option<f64>,
+    gamma: Option<f64>,
+    q_alpha: Option<f64>,
+    exploration: Option<String>,
+    schedule: Option<Vec<usize>>,
+    stage_budget: Option<u64>,
+    block: Option<usize>,
+    modules: Option<usize>,
+    turns: Option<u32>,
+    motion: Option<String>,
+    order: Option<String>,
+    observation: Option<String>,
+    ground: Option<String>,
+    scenario: Option<(String, String)>,
+) -> PyResult<String> {
+    let world = WorldOpts { modules, turns, motion, order, observation, ground, scenario };
+    let learn =
+        LearnOpts { algo, alpha, tau, mask, epsilon, gamma, q_alpha, exploration, schedule, stage_budget, block };
+    learn::train(py, world, learn, episodes, seeds, threads, with_rewards, with_policy)
+}
+
+/// `modlearn.run`'s core: returns `(json, trace)`.
+#[pyfunction]
+#[pyo3(signature = (*, controller_name, controller=None, table=None, policy_json=None, greedy=false,
+    episodes=1000, seed=1, trace=false,
+    modules=None, turns=None, motion=None, order=None, observation=None, ground=None, scenario=None))]
+#[allow(clippy::too_many_arguments)]
+fn run(
+    py: Python<'_>,
+    controller_name: String,
+    controller: Option<String>,
+    table: Option<Vec<i64>>,
+    policy_json: Option<String>,
+    greedy: bool,
+    episodes: usize,
+    seed: u64,
+    trace: bool,
+    modules: Option<usize>,
+    turns: Option<u32>,
+    motion: Option<String>,
+    order: Option<String>,
+    observation: Option<String>,
+    ground: Option<String>,
+    scenario: Option<(String, String)>,
+) -> PyResult<(String, Option<String>)> {
+    let world = WorldOpts { modules, turns, motion, order, observation, ground, scenario };
+    let spec = match (controller, table, policy_json) {
+        (_, Some(t), _) => ControllerSpec::Table(t),
+        (_, _, Some(json)) => ControllerSpec::Policy { json, greedy },
+        (Some(name), _, _) => ControllerSpec::Name(name),
+        (None, None, None) => ControllerSpec::Name("random".into()),
+    };
+    learn::run(py, world, spec, controller_name, episodes, seed, trace)
+}
+
+/// The actions of a hand-designed gait (`hand-fast`, `hand-shape`), by observation.
+#[pyfunction]
+#[pyo3(signature = (name, motion="free", observation="binary"))]
+fn gait_table(name: &str, motion: &str, observation: &str) -> PyResult<Vec<u8>> {
+    learn::gait_table(name, motion, observation)
+}
+
+/// The Rust core of the `modlearn` package.
+#[pymodule]
+fn _modlearn(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<episode::Episode>()?;
+    m.add_class::<vec::VecEnvCore>()?;
+    m.add_function(wrap_pyfunction!(train, m)?)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(gait_table, m)?)?;
+    Ok(())
+}
