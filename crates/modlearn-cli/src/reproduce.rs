@@ -74,13 +74,13 @@ struct Profile {
 const QUICK: Profile = Profile {
     name: "quick",
     seeds: 4,
-    episodes: 3000,
-    stage_budget: 2000,
+    episodes: 5000,
+    stage_budget: 3000,
     figure_seeds: 2,
-    small_episodes: 2000,
-    eval_episodes: 100,
+    small_episodes: 3000,
+    eval_episodes: 200,
     largest: 20,
-    obstacle_episodes: 2000,
+    obstacle_episodes: 3000,
 };
 
 const FULL: Profile = Profile {
