@@ -13,7 +13,7 @@
 //!
 //! `o` is a module, `#` an obstacle, `.` empty; the last map line stands on the
 //! ground (`y = 0`) and its first column is `x = 0`. Lines starting with `//`
-//! are comments. Header keys: `motion`, `turns`, `observation`, `ground`,
+//! are comments, and a line of `=` (the ground, as pictures draw it) is skipped. Header keys: `motion`, `turns`, `observation`, `ground`,
 //! `order`, and `modules = N` (with optional `start = X`), which places the
 //! default start shape of `N` modules with its bottom-left cell at `(X, 0)`
 //! instead of drawing the robot, so one obstacle course serves every size.
@@ -158,6 +158,10 @@ impl Scenario {
             if trimmed.is_empty() || trimmed.starts_with("//") {
                 continue;
             }
+            // A ground line of `=` (as `World::picture` draws it) marks y = -1; skip it.
+            if trimmed.chars().all(|c| c == '=') {
+                continue;
+            }
             if let Some(eq) = line.find('=') {
                 if !rows.is_empty() {
                     return Err(err(lineno, 1, ScenarioProblem::HeaderAfterMap));
@@ -267,5 +271,18 @@ impl Scenario {
     fn locate(&self, p: Pos) -> (usize, usize) {
         let line = self.origins.row_lines.get(p.y as usize).copied().unwrap_or(0);
         (line, p.x as usize + 1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_picture_parses_back() {
+        let text = "..o..\n.ooo.\n=====\n";
+        let sc = Scenario::parse("picture", text).unwrap();
+        assert_eq!(sc.modules.len(), 4);
+        assert!(sc.modules.contains(&Pos::new(2, 1)));
     }
 }
