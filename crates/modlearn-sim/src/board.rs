@@ -55,19 +55,49 @@ impl Board for u128 {
     const BITS: u32 = u128::BITS;
 }
 
+/// A box of cells `[xmin, xmax] × [ymin, ymax]` that holds every module: the
+/// world keeps one up to date cheaply (widened by each move, made tight again
+/// only when a board does not fit), since any box holding the robot gives
+/// the same answer; a loose one only costs board bits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Bounds {
+    pub(crate) xmin: i32,
+    pub(crate) xmax: i32,
+    pub(crate) ymin: i32,
+    pub(crate) ymax: i32,
+}
+
+impl Bounds {
+    /// The tight box of `cells` (an empty box for no cells).
+    pub(crate) fn of(cells: &[Pos]) -> Bounds {
+        let mut b = Bounds { xmin: i32::MAX, xmax: i32::MIN, ymin: i32::MAX, ymax: i32::MIN };
+        for &p in cells {
+            b = b.with(p);
+        }
+        b
+    }
+
+    /// The box widened to hold `p`.
+    #[inline]
+    pub(crate) fn with(self, p: Pos) -> Bounds {
+        Bounds {
+            xmin: self.xmin.min(p.x),
+            xmax: self.xmax.max(p.x),
+            ymin: self.ymin.min(p.y),
+            ymax: self.ymax.max(p.y),
+        }
+    }
+}
+
 /// Whether the robot on `cells`, after the module at `from` moved to the empty
 /// cell `to`, is one connected piece (8-neighbourhood with `moore`, else
-/// 4-neighbourhood). `None` if the robot's bounding box does not fit in 128
-/// bits (the caller then searches the lattice).
-pub(crate) fn connected_after_move(cells: &[Pos], from: Pos, to: Pos, moore: bool) -> Option<bool> {
-    // The box covers `from` as well as `to`: a little larger than needed, harmless.
-    let (mut xmin, mut xmax, mut ymin, mut ymax) = (to.x, to.x, to.y, to.y);
-    for p in cells {
-        xmin = xmin.min(p.x);
-        xmax = xmax.max(p.x);
-        ymin = ymin.min(p.y);
-        ymax = ymax.max(p.y);
-    }
+/// 4-neighbourhood). `bounds` must hold every cell of `cells`. `None` if
+/// `bounds` (widened to hold `to`) does not fit in 128 bits (the caller then
+/// tightens the bounds or searches the lattice).
+#[inline]
+pub(crate) fn connected_after_move(cells: &[Pos], bounds: Bounds, from: Pos, to: Pos, moore: bool) -> Option<bool> {
+    let Bounds { xmin, xmax, ymin, ymax } = bounds.with(to);
+    debug_assert!(cells.iter().all(|p| (xmin..=xmax).contains(&p.x) && (ymin..=ymax).contains(&p.y)));
     let stride = (xmax - xmin + 2) as u32;
     let bits = stride * (ymax - ymin + 1) as u32;
     // `stride < BITS` as well keeps every shift amount below the word size.

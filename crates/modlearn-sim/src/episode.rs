@@ -225,12 +225,12 @@ impl World {
             }
             for &id in &buf.order {
                 let module = ModuleId(id);
-                let (observation, code) = self.observe_with_code(module);
+                let (observation, ring) = self.observe_with_code(module);
                 let mut decision = Decision { world: self, module, observation, turn };
                 let action = controller.act(&mut decision, rng);
                 // The controller cannot change the cells (see `try_move_with_code`),
                 // so the ring read for the observation is still the mover's ring.
-                let outcome = self.try_move_with_code(module, action, code);
+                let outcome = self.try_move_with_code(module, action, ring);
                 observer.action(self, &ActionEvent { turn, module, observation, action, outcome });
             }
         }

@@ -39,8 +39,8 @@ pub(crate) enum Verdict {
 }
 
 pub(crate) struct MoveTables {
-    /// `[model][code * 8 + direction]`.
-    verdicts: [Box<[u8]>; 2],
+    /// `[model][code][direction]`, a [`Verdict`] as `u8`.
+    pub(crate) verdicts: [Box<[[u8; 8]; RING_CODES]>; 2],
     /// Ternary ring code to binary observation.
     pub(crate) to_binary: Box<[u8]>,
     /// `[model][occupancy]`: the ring piece of each occupied ring cell (255 if empty).
@@ -53,14 +53,16 @@ impl std::fmt::Debug for MoveTables {
     }
 }
 
-impl MoveTables {
-    #[inline]
-    pub(crate) fn verdict(&self, model: MotionModel, code: u16, dir: usize) -> Verdict {
-        match self.verdicts[model as usize][code as usize * 8 + dir] {
-            0 => Verdict::Impossible,
-            1 => Verdict::Possible,
-            _ => Verdict::NeedsSearch,
-        }
+/// One model's verdicts, `[code][direction]`.
+pub(crate) type VerdictTable = [[u8; 8]; RING_CODES];
+
+/// The verdict on moving towards `dir` (`0..8`) with ring `code`.
+#[inline]
+pub(crate) fn verdict_of(table: &VerdictTable, code: u16, dir: usize) -> Verdict {
+    match table[code as usize][dir] {
+        0 => Verdict::Impossible,
+        1 => Verdict::Possible,
+        _ => Verdict::NeedsSearch,
     }
 }
 
@@ -81,15 +83,15 @@ pub(crate) fn digits(code: u16) -> [u8; 8] {
 }
 
 fn build() -> MoveTables {
-    let mut free = vec![0u8; RING_CODES * 8].into_boxed_slice();
-    let mut sliding = vec![0u8; RING_CODES * 8].into_boxed_slice();
+    let mut free: Box<VerdictTable> = vec![[0u8; 8]; RING_CODES].into_boxed_slice().try_into().expect("size");
+    let mut sliding = free.clone();
     let mut to_binary = vec![0u8; RING_CODES].into_boxed_slice();
     for code in 0..RING_CODES as u16 {
         let d = digits(code);
         to_binary[code as usize] = (0..8).fold(0u8, |acc, i| acc | (u8::from(d[i] != EMPTY) << i));
         for dir in 0..8 {
-            free[code as usize * 8 + dir] = verdict(MotionModel::Free, &d, dir) as u8;
-            sliding[code as usize * 8 + dir] = verdict(MotionModel::Sliding, &d, dir) as u8;
+            free[code as usize][dir] = verdict(MotionModel::Free, &d, dir) as u8;
+            sliding[code as usize][dir] = verdict(MotionModel::Sliding, &d, dir) as u8;
         }
     }
     let pieces = [true, false].map(|moore| (0..=255u8).map(|occ| ring_pieces(occ, moore)).collect());

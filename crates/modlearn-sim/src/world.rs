@@ -6,7 +6,7 @@ use crate::geometry::{Action, ActionSet, Direction, Pos};
 use crate::lattice::{Cell, Lattice};
 use crate::random::{SimRng, below};
 use crate::reference;
-use crate::rules::{MODULE, MoveTables, POW3, SOLID, Verdict, tables};
+use crate::rules::{MODULE, MoveTables, POW3, SOLID, Verdict, VerdictTable, tables, verdict_of};
 use crate::{EMPTY_CODE, SetupError};
 
 /// A module's identity, `0..N`.
@@ -72,6 +72,14 @@ pub struct MoveOutcome {
     pub fall: u32,
 }
 
+/// A module's cell index in the lattice and the ternary code of its ring, as
+/// read for its observation and reused by its move.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct RingRead {
+    cell: usize,
+    code: u16,
+}
+
 /// Scratch space for the exact connectivity search, reused across moves.
 #[derive(Clone, Debug, Default)]
 struct Search {
@@ -99,8 +107,13 @@ pub struct World {
     start_cells: Vec<Pos>,
     positions: Vec<Pos>,
     supported: u32,
+    /// A box holding every module (see [`board::Bounds`]), and whether it is tight.
+    bounds: board::Bounds,
+    bounds_tight: bool,
     search: Search,
     tables: &'static MoveTables,
+    /// The verdict table of this world's motion model (the config never changes).
+    verdicts: &'static VerdictTable,
     buffers: crate::episode::EpisodeBuffers,
 }
 
@@ -132,8 +145,11 @@ impl World {
             start_cells: shape.to_vec(),
             positions: shape.to_vec(),
             supported: 0,
+            bounds: board::Bounds::of(shape),
+            bounds_tight: true,
             search: Search::default(),
             tables: tables(),
+            verdicts: &tables().verdicts[config.motion as usize],
             buffers: Default::default(),
         };
         world.place_all();
@@ -262,6 +278,8 @@ impl World {
             self.lattice.place_module(c);
             self.supported += u32::from(self.lattice.solid_below(c));
         }
+        self.bounds = board::Bounds::of(&self.positions);
+        self.bounds_tight = true;
     }
 
     fn grow_for(&mut self, p: Pos) {
@@ -283,13 +301,14 @@ impl World {
         self.observe_with_code(m).0
     }
 
-    /// What module `m` observes, and the physical ring code it was taken from
-    /// (for [`World::try_move_with_code`], so that one action reads its ring once).
+    /// What module `m` observes, and where it was read (for
+    /// [`World::try_move_with_code`], so that one action reads its ring once).
     #[inline]
-    pub(crate) fn observe_with_code(&self, m: ModuleId) -> (Observation, u16) {
+    pub(crate) fn observe_with_code(&self, m: ModuleId) -> (Observation, RingRead) {
         let p = self.positions[m.index()];
-        let ring = self.ring_code(self.lattice.index(p));
-        let mut code = ring;
+        let cell = self.lattice.index(p);
+        let ring = RingRead { cell, code: self.ring_code(cell) };
+        let mut code = ring.code;
         if self.config.ground == GroundMode::Hidden && p.y == 0 {
             // SE, S and SW are ground here; read them as empty.
             code -= 2 * (POW3[3] + POW3[4] + POW3[5]);
@@ -306,7 +325,7 @@ impl World {
         let Some(dir) = a.direction() else { return true };
         let p = self.positions[m.index()];
         let c = self.lattice.index(p);
-        match self.tables.verdict(self.config.motion, self.ring_code(c), dir.index()) {
+        match verdict_of(self.verdicts, self.ring_code(c), dir.index()) {
             Verdict::Impossible => false,
             Verdict::Possible => true,
             Verdict::NeedsSearch => self.search_move(p, dir),
@@ -320,7 +339,7 @@ impl World {
         let code = self.ring_code(c);
         let mut set = ActionSet::EMPTY.with(Action::Nop);
         for dir in Direction::ALL {
-            let ok = match self.tables.verdict(self.config.motion, code, dir.index()) {
+            let ok = match verdict_of(self.verdicts, code, dir.index()) {
                 Verdict::Impossible => false,
                 Verdict::Possible => true,
                 Verdict::NeedsSearch => self.search_move(p, dir),
@@ -336,23 +355,24 @@ impl World {
     /// (SPEC section 4), then gravity settles the robot (section 5).
     #[inline]
     pub fn try_move(&mut self, m: ModuleId, a: Action) -> MoveOutcome {
-        let code = self.ring_code(self.lattice.index(self.positions[m.index()]));
-        self.try_move_with_code(m, a, code)
+        let cell = self.lattice.index(self.positions[m.index()]);
+        self.try_move_with_code(m, a, RingRead { cell, code: self.ring_code(cell) })
     }
 
-    /// [`World::try_move`] with module `m`'s physical ring code already read
-    /// (by [`World::observe_with_code`]). The code must be current: nothing
+    /// [`World::try_move`] with module `m`'s cell index and physical ring code
+    /// already read (by [`World::observe_with_code`]). They must be current: nothing
     /// may have changed the cells since it was read. In the episode loop only
     /// the controller runs in between, and all it can do to the world is
     /// [`World::legal_actions`], which leaves every cell as it found it.
     #[inline]
-    pub(crate) fn try_move_with_code(&mut self, m: ModuleId, a: Action, code: u16) -> MoveOutcome {
+    pub(crate) fn try_move_with_code(&mut self, m: ModuleId, a: Action, ring: RingRead) -> MoveOutcome {
         let p = self.positions[m.index()];
         let stay = MoveOutcome { moved: false, from: p, to: p, fall: 0 };
         let Some(dir) = a.direction() else { return stay };
-        let c = self.lattice.index(p);
+        let RingRead { cell: c, code } = ring;
+        debug_assert_eq!(c, self.lattice.index(p), "stale cell for module {}", m.0);
         debug_assert_eq!(code, self.ring_code(c), "stale ring code for module {}", m.0);
-        let ok = match self.tables.verdict(self.config.motion, code, dir.index()) {
+        let ok = match verdict_of(self.verdicts, code, dir.index()) {
             Verdict::Impossible => false,
             Verdict::Possible => true,
             Verdict::NeedsSearch => self.search_move(p, dir),
@@ -367,6 +387,8 @@ impl World {
         self.supported =
             self.supported - u32::from(self.lattice.solid_below(c)) + u32::from(self.lattice.solid_below(cq));
         self.positions[m.index()] = q;
+        self.bounds = self.bounds.with(q);
+        self.bounds_tight = false;
         let fall = if self.supported == 0 { self.fall() } else { 0 };
         self.grow_for(q);
         MoveOutcome { moved: true, from: p, to: q, fall }
@@ -408,15 +430,7 @@ impl World {
         if self.mover_isolated(c, dir) {
             return false;
         }
-        let board = if self.positions.len() <= BOARD_MAX_MODULES {
-            board::connected_after_move(&self.positions, p, p.step(dir), motion == MotionModel::Free)
-        } else {
-            None
-        };
-        if board.is_some() {
-            self.search.calls += 1;
-            self.search.board_calls += 1;
-        }
+        let board = self.board_verdict(p, p.step(dir), motion == MotionModel::Free);
         let decided = board.or_else(|| self.window_verdict(c, dir));
         if let Some(decided) = decided {
             return decided;
@@ -472,6 +486,27 @@ fn window_bit(dx: i32, dy: i32) -> u32 {
 }
 
 impl World {
+    /// The exact decision on the bit board of a small robot ([`board`]), if
+    /// the robot is small and its box fits; counted as a search.
+    #[inline]
+    fn board_verdict(&mut self, p: Pos, q: Pos, moore: bool) -> Option<bool> {
+        if self.positions.len() > BOARD_MAX_MODULES {
+            return None;
+        }
+        let mut decided = board::connected_after_move(&self.positions, self.bounds, p, q, moore);
+        if decided.is_none() && !self.bounds_tight {
+            // The box grew loose with the robot's moves: tighten it and retry.
+            self.bounds = board::Bounds::of(&self.positions);
+            self.bounds_tight = true;
+            decided = board::connected_after_move(&self.positions, self.bounds, p, q, moore);
+        }
+        if decided.is_some() {
+            self.search.calls += 1;
+            self.search.board_calls += 1;
+        }
+        decided
+    }
+
     /// Whether the mover, once at `q`, would touch no module at all: none of
     /// `q`'s neighbours holds a module, apart from `p` which it leaves. Cheap
     /// (8 loads), and it settles the most common failed move of a loose robot:

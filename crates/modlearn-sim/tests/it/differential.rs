@@ -16,11 +16,15 @@ use std::collections::HashSet;
 
 /// How the fast decisions were reached, and what they were: `local` by the
 /// ring table, the isolated-mover check or the 5×5 window test (no search
-/// counted), `search_*` by the whole-robot search ([`World::search_calls`]).
+/// counted), `board_*` by the bit board of a small robot
+/// ([`World::board_search_calls`]), `search_*` by the lattice search (the
+/// rest of [`World::search_calls`]).
 #[derive(Debug, Default)]
 struct Tally {
     queries: u64,
     local: u64,
+    board_true: u64,
+    board_false: u64,
     search_true: u64,
     search_false: u64,
 }
@@ -133,9 +137,10 @@ fn compare(world: &mut World, obstacles: &HashSet<Pos>, modules: &[usize], tally
     let cells: HashSet<Pos> = world.positions().iter().copied().collect();
     for &m in modules {
         for dir in Direction::ALL {
-            let calls = world.search_calls();
+            let (calls, board_calls) = (world.search_calls(), world.board_search_calls());
             let got = world.is_possible(ModuleId(m as u32), Action::from(dir));
-            let searched = world.search_calls() > calls;
+            let on_board = world.board_search_calls() > board_calls;
+            let searched = world.search_calls() > calls && !on_board;
             let want = ref_possible_in(motion, obstacles, &cells, world.positions(), m, dir);
             assert_eq!(
                 got,
@@ -147,10 +152,12 @@ fn compare(world: &mut World, obstacles: &HashSet<Pos>, modules: &[usize], tally
                 if world.len() < 200 { format!("\n{}", world.picture()) } else { String::new() }
             );
             tally.queries += 1;
-            match (searched, got) {
-                (false, _) => tally.local += 1,
-                (true, true) => tally.search_true += 1,
-                (true, false) => tally.search_false += 1,
+            match (on_board, searched, got) {
+                (true, _, true) => tally.board_true += 1,
+                (true, _, false) => tally.board_false += 1,
+                (false, false, _) => tally.local += 1,
+                (false, true, true) => tally.search_true += 1,
+                (false, true, false) => tally.search_false += 1,
             }
             let target = world.position(ModuleId(m as u32)).step(dir);
             costly += i64::from(world.lattice().cell(target) == Cell::Empty);
@@ -271,6 +278,52 @@ fn fast_move_decision_equals_plain_bfs(motion: MotionModel) {
         // The fallback must really have been exercised, both ways, or this
         // test would say nothing about it.
         assert!(tally.search_true >= 50 && tally.search_false >= 50, "{motion}: {tally:?}");
+        assert!(tally.board_true >= 50 && tally.board_false >= 50, "{motion}: {tally:?}");
         assert!(tally.local > tally.search_true + tally.search_false, "{motion}: {tally:?}");
     }
+}
+
+#[test]
+fn board_decision_equals_plain_bfs_free() {
+    board_decision_equals_plain_bfs(MotionModel::Free);
+}
+
+#[test]
+fn board_decision_equals_plain_bfs_sliding() {
+    board_decision_equals_plain_bfs(MotionModel::Sliding);
+}
+
+/// The bit-board decision of small robots (up to 32 modules, boxes of up
+/// to 128 bits, and larger boxes that must fall back to the lattice search)
+/// against the plain BFS: many small random shapes, with holes and among
+/// obstacles, each followed by a random walk of executed moves (which also
+/// widens the world's cached bounding box, exercising its tightening).
+fn board_decision_equals_plain_bfs(motion: MotionModel) {
+    let mut rng = rng_from_seed(2005);
+    let config = WorldConfig { motion, ..WorldConfig::default() };
+    let mut tally = Tally::default();
+    let mut configs: Vec<(String, Vec<Pos>, Vec<Pos>)> = Vec::new();
+    for (w, h) in [(3, 3), (4, 4), (5, 3), (6, 5), (9, 2), (7, 7)] {
+        configs.push((format!("ring {w}x{h}"), ring(w, h), vec![]));
+    }
+    configs.push(("spiral 6".into(), spiral(6), vec![]));
+    for i in 0..60 {
+        let n = 2 + below(&mut rng, 31) as usize;
+        let shape = match i % 3 {
+            0 => snake(&mut rng, n, motion == MotionModel::Free),
+            1 => grow_shape(&mut rng, n, Pos::new(0, 0), MotionModel::Sliding, &HashSet::new()),
+            _ => {
+                let (w, h) = (2 + below(&mut rng, 6) as i32, 2 + below(&mut rng, 5) as i32);
+                holed_grid(&mut rng, w, h, 0.3)
+            }
+        };
+        let obstacles = if i % 4 == 3 { sprinkle(&mut rng, &shape, 0.15) } else { vec![] };
+        configs.push((format!("small shape {i} ({} modules)", shape.len()), shape, obstacles));
+    }
+    for (what, shape, obstacles) in &configs {
+        let mut world = World::new(config, obstacles, shape).unwrap_or_else(|e| panic!("{what}: {e}"));
+        run(&mut world, &mut rng, 400, &mut tally, what);
+    }
+    eprintln!("board differential, {motion}: {tally:?}");
+    assert!(tally.board_true >= 200 && tally.board_false >= 200, "{motion}: {tally:?}");
 }
