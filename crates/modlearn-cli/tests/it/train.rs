@@ -140,3 +140,36 @@ fn config_file_is_read_and_flags_override_it() {
     );
     assert!(written.contains("seeds = [7]"), "{written}");
 }
+
+#[test]
+fn ctrl_c_writes_a_checkpoint_and_the_run_resumes() {
+    let dir = temp_dir("sigint");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_modlearn"))
+        .args(["train", "--modules", "3", "--turns", "10", "--episodes", "50000000", "--checkpoint-every", "100", "-q"])
+        .args(["--out", p(&dir)])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let ck = dir.join("checkpoints").join("seed-1.json");
+    let started = std::time::Instant::now();
+    while !ck.exists() {
+        assert!(started.elapsed().as_secs() < 60, "no checkpoint appeared");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let status = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--resume"));
+    assert!(!dir.join("summary.json").exists());
+    let episodes = |path: &Path| -> u64 {
+        let v: Value = serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap();
+        v["trainer"]["episodes_done"].as_u64().unwrap()
+    };
+    let before = episodes(&ck);
+    assert!(before >= 100);
+    let out = modlearn(&["train", "--resume", p(&dir), "-q", "--stop-after", &(before + 300).to_string()]);
+    assert_eq!(out.status.code(), Some(130));
+    assert!(episodes(&ck) >= before + 300, "the resumed run went on from its checkpoint");
+}
