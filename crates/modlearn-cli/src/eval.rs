@@ -43,6 +43,7 @@ pub fn main(args: EvalArgs) -> Result<()> {
     let mode = if args.greedy { EvalMode::Greedy } else { EvalMode::Stochastic };
     let mut ctrl = policy.controller(&world, mode)?;
     let mut rng = rng_from_seed(args.seed);
+    let started = std::time::Instant::now();
     let rewards: Vec<f64> =
         (0..args.episodes).map(|_| world.run_episode(&mut ctrl, &mut rng, &mut ()).reward).collect();
     let name = format!("{}{}", if args.greedy { "greedy:" } else { "policy:" }, args.policy.display());
@@ -54,6 +55,6 @@ pub fn main(args: EvalArgs) -> Result<()> {
         trace: None,
         json: args.json,
     };
-    report(&run, &resolved, world.len(), &rewards, 0.0);
+    report(&run, &resolved, world.len(), &rewards, started.elapsed().as_secs_f64());
     Ok(())
 }

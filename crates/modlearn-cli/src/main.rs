@@ -1,5 +1,6 @@
 //! `modlearn`: learn distributed controllers for modular robots.
 
+mod ablate;
 mod bench;
 mod eval;
 mod output;
@@ -25,6 +26,8 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Ablate the `best` preset: each ingredient removed from it, and alone on the paper's GAPS.
+    Ablate(ablate::AblateArgs),
     /// Reproduce the paper's tables and figures: REPORT.md, plots, CSV (quick or full profile).
     Reproduce(reproduce::ReproduceArgs),
     /// Run episodes of a controller and report the reward (mean, std, % of T).
@@ -46,6 +49,7 @@ enum Command {
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Ablate(args) => ablate::main(args),
         Command::Reproduce(args) => reproduce::main(args),
         Command::Run(args) => run::main(args),
         Command::Bench(args) => bench::main(args),

@@ -20,6 +20,8 @@ pub struct Plot<'a> {
     pub series: Vec<Series>,
     /// Log scale on y.
     pub log_y: bool,
+    /// Where the legend goes.
+    pub legend: SeriesLabelPosition,
 }
 
 const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
@@ -105,8 +107,10 @@ where
     macro_rules! body {
         ($chart:expr) => {{
             let mut chart = $chart;
+            let integer_x = plot.series.iter().flat_map(|s| s.points.iter()).all(|p| p.0.fract() == 0.0);
             chart
                 .configure_mesh()
+                .x_label_formatter(&|x: &f64| if integer_x { format!("{x:.0}") } else { format!("{x}") })
                 .x_desc(plot.x_label)
                 .y_desc(plot.y_label)
                 .label_style(("sans-serif", 14))
@@ -134,7 +138,7 @@ where
                 .background_style(WHITE.mix(0.85))
                 .border_style(BLACK)
                 .label_font(("sans-serif", 14))
-                .position(SeriesLabelPosition::UpperRight)
+                .position(plot.legend.clone())
                 .draw()
                 .map_err(err)?;
         }};

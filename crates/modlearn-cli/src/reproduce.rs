@@ -19,6 +19,7 @@ use modlearn_sim::{
     Action, Controller, ModuleOrder, MotionModel, ObservationMode, Pos, Scenario, World, WorldConfig, percent_of_t,
     rng_from_seed,
 };
+use plotters::chart::SeriesLabelPosition;
 use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -154,6 +155,7 @@ fn csv_num(x: f64) -> String {
 impl Ctx {
     fn announce(&mut self, what: &str) {
         self.step += 1;
+        self.steps = self.steps.max(self.step);
         if !self.quiet {
             eprintln!("[{}/{}] {what} ({:.0} s so far)", self.step, self.steps, self.started.elapsed().as_secs_f64());
         }
@@ -213,6 +215,19 @@ impl Ctx {
     }
 }
 
+/// Records the configuration of an evaluation of a fixed controller.
+fn write_eval_config(ctx: &Ctx, name: &str, controller: &str, spec: &WorldSpec, seed: u64) -> Result<()> {
+    #[derive(serde::Serialize)]
+    struct Eval<'a> {
+        controller: &'a str,
+        episodes: usize,
+        seed: u64,
+        spec: &'a WorldSpec,
+    }
+    let e = Eval { controller, episodes: ctx.profile.eval_episodes, seed, spec };
+    write_atomic(&ctx.out.join("configs").join(format!("{name}.toml")), toml::to_string(&e)?.as_bytes())
+}
+
 fn world_spec(motion: MotionModel, modules: usize, turns: u32) -> WorldSpec {
     WorldSpec::default_with(
         WorldConfig { motion, turns, order: ModuleOrder::Random, ..WorldConfig::default() },
@@ -222,9 +237,24 @@ fn world_spec(motion: MotionModel, modules: usize, turns: u32) -> WorldSpec {
 
 fn gait_rewards(ctx: &Ctx, gait: Gait, motion: MotionModel, modules: usize, turns: u32) -> Result<Vec<f64>> {
     let spec = world_spec(motion, modules, turns);
+    write_eval_config(ctx, &format!("eval-{}-{}-{modules}", gait.name(), motion.name()), gait.name(), &spec, 1)?;
     let mut world = spec.build(None)?;
     let mut table = gait.table(motion, ObservationMode::Binary);
     Ok(ctx.evaluate(&mut world, &mut table, 1, ctx.profile.eval_episodes))
+}
+
+/// Sentences comparing our figures with the paper's claims, computed from the data.
+#[derive(Default)]
+struct Notes {
+    fig2: String,
+    fig3: String,
+    fig4: String,
+    vc: String,
+}
+
+fn mean_of(xs: impl Iterator<Item = f64>) -> f64 {
+    let v: Vec<f64> = xs.filter(|x| x.is_finite()).collect();
+    mean_std(&v).0
 }
 
 /// Everything Table I needs, for one motion model.
@@ -236,6 +266,9 @@ struct TableOne {
     gaps: Vec<SeedRun>,
     dgaps: Vec<SeedRun>,
     igaps: Vec<SeedRun>,
+    /// `--preset best` GAPS and DGAPS (docs/learning.md), same seeds and episodes.
+    gaps_best: Vec<SeedRun>,
+    dgaps_best: Vec<SeedRun>,
 }
 
 fn table_one(ctx: &mut Ctx, motion: MotionModel, seeds: u64) -> Result<TableOne> {
@@ -269,7 +302,10 @@ fn table_one(ctx: &mut Ctx, motion: MotionModel, seeds: u64) -> Result<TableOne>
         ..base.clone()
     };
     let igaps = ctx.train(&format!("{tag}-igaps-2-3-4-6-9"), &spec, &igaps_cfg, seeds, p.stage_budget * 5)?;
-    Ok(TableOne { turns, shape, fast, q, gaps, dgaps, igaps })
+    let best = |algo| modlearn_learn::LearnConfig::preset(modlearn_learn::Preset::Best, algo);
+    let gaps_best = ctx.train(&format!("{tag}-gaps-best-9"), &spec, &best(Algo::Gaps), seeds, p.episodes)?;
+    let dgaps_best = ctx.train(&format!("{tag}-dgaps-best-9"), &spec, &best(Algo::Dgaps), seeds, p.episodes)?;
+    Ok(TableOne { turns, shape, fast, q, gaps, dgaps, igaps, gaps_best, dgaps_best })
 }
 
 /// Per-stage statistics of IGAPS runs: `(modules, converged, conv mean, conv std, cumulative mean, cumulative std)`.
@@ -353,6 +389,8 @@ fn table_markdown(t: &TableOne, with_paper: bool) -> (String, String) {
         ("distributed Q-learning", &t.q, ["oscillates", "–", "*32.9 (82%)"]),
         ("GAPS", &t.gaps, ["10,000", "1,500", "37.7 (94%)"]),
         ("distributed GAPS", &t.dgaps, ["16,000", "2,200", "35.5 (89%)"]),
+        ("GAPS (preset best)", &t.gaps_best, ["–", "–", "–"]),
+        ("DGAPS (preset best)", &t.dgaps_best, ["–", "–", "–"]),
     ] {
         let s = learner_stats(runs);
         row(
@@ -469,6 +507,24 @@ fn obstacles(ctx: &mut Ctx, seeds: u64) -> Result<ObstacleResult> {
     ctx.announce("obstacles: continuing the obstacle-free policies with obstacles");
     let mut learn_r = learn.clone();
     learn_r.convergence.epsilon = Some(learn_r.convergence.resolve(50).epsilon);
+    {
+        #[derive(serde::Serialize)]
+        struct Warm<'a> {
+            start: &'a str,
+            episodes: u64,
+            seeds: Vec<u64>,
+            learn: &'a LearnConfig,
+            spec: &'a WorldSpec,
+        }
+        let w = Warm {
+            start: "θ of obstacles-pretrain-without (same seed) after its episodes",
+            episodes: p.obstacle_episodes,
+            seeds: pretrained.iter().map(|r| r.seed).collect(),
+            learn: &learn_r,
+            spec: &with,
+        };
+        write_atomic(&ctx.out.join("configs").join("obstacles-warm-start.toml"), toml::to_string(&w)?.as_bytes())?;
+    }
     let warm: Result<Vec<SeedRun>> = pretrained
         .par_iter()
         .map(|pre| {
@@ -505,14 +561,27 @@ fn obstacles(ctx: &mut Ctx, seeds: u64) -> Result<ObstacleResult> {
     Ok(ObstacleResult { from_zero, pretrained, warm })
 }
 
+/// The commit of the source tree this binary was built from (`-dirty` if it
+/// had uncommitted changes when the report was made), or `unknown`.
 fn git_commit() -> String {
-    std::process::Command::new("git")
-        .args(["rev-parse", "--short", "HEAD"])
-        .output()
-        .ok()
-        .filter(|o| o.status.success())
-        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
-        .unwrap_or_else(|| "unknown".to_string())
+    let dir = env!("CARGO_MANIFEST_DIR");
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .arg("-C")
+            .arg(dir)
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    match git(&["rev-parse", "--short", "HEAD"]) {
+        Some(hash) => {
+            let dirty = git(&["status", "--porcelain", "--untracked-files=no"]).is_some_and(|s| !s.is_empty());
+            if dirty { format!("{hash}-dirty") } else { hash }
+        }
+        None => "unknown".to_string(),
+    }
 }
 
 pub fn main(args: ReproduceArgs) -> Result<()> {
@@ -526,7 +595,7 @@ pub fn main(args: ReproduceArgs) -> Result<()> {
     }
     rayon::ThreadPoolBuilder::new().num_threads(args.threads).build_global().ok();
     let mut ctx =
-        Ctx { out: args.out.clone(), profile, quiet: args.quiet, step: 0, steps: 22, started: Instant::now() };
+        Ctx { out: args.out.clone(), profile, quiet: args.quiet, step: 0, steps: 20, started: Instant::now() };
     let _ = std::fs::remove_file(args.out.join(".reproduce-complete"));
     let report = run_all(&mut ctx)?;
     write_atomic(&args.out.join("REPORT.md"), report.as_bytes())?;
@@ -584,6 +653,37 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
         incr.push((n as f64, im, is));
     }
     write_atomic(&data("fig2_convergence_vs_modules.csv"), fig2.as_bytes())?;
+    let mut notes = Notes::default();
+    {
+        let both: Vec<(f64, f64, f64)> = zero
+            .iter()
+            .zip(&incr)
+            .filter(|(z, i)| z.1.is_finite() && i.1.is_finite())
+            .map(|(z, i)| (z.0, z.1, i.1))
+            .collect();
+        let faster = both.iter().filter(|b| b.2 < b.1).count();
+        let ratio = mean_of(both.iter().map(|b| b.1 / b.2.max(1.0)));
+        let missing: Vec<String> = zero.iter().filter(|z| !z.1.is_finite()).map(|z| format!("{}", z.0)).collect();
+        notes.fig2 = format!(
+            "Where both converged ({} of 5 sizes), the incremental stage needed fewer episodes than GAPS from zero at {}              (on average {:.1}× fewer){}. {}",
+            both.len(),
+            faster,
+            ratio,
+            if missing.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    "; GAPS from zero converged in no seed at {} modules (left out of the plot)",
+                    missing.join(", ")
+                )
+            },
+            if !both.is_empty() && faster == both.len() {
+                "This agrees with the paper's claim."
+            } else {
+                "This does not fully agree with the paper's claim."
+            }
+        );
+    }
     crate::plot::write(
         &Plot {
             title: "Figure 2: episodes to convergence (free, T = 50)",
@@ -594,6 +694,7 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
                 Series { name: "incremental (IGAPS stage)".into(), points: incr },
             ],
             log_y: true,
+            legend: SeriesLabelPosition::UpperLeft,
         },
         &plots("fig2_convergence_vs_modules"),
     )?;
@@ -610,13 +711,31 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
         f3.push((n as f64, m, s));
     }
     write_atomic(&data("fig3_incremental_stages.csv"), fig3.as_bytes())?;
+    {
+        let small = mean_of(f3.iter().filter(|x| x.0 < 9.0).map(|x| x.1));
+        let large = mean_of(f3.iter().filter(|x| x.0 >= 9.0).map(|x| x.1));
+        let conv: usize = (2..=16).map(|n| stage_stats(&ladder, n).0).sum();
+        let total = 15 * ladder.len();
+        notes.fig3 = format!(
+            "Stages of 2–8 modules took {} episodes on average, stages of 9–16 modules {} ({conv} of {total} stages              ended on a plateau, the others at their budget). {}",
+            fmt_num(small, 0),
+            fmt_num(large, 0),
+            if large <= small {
+                "As in the paper, convergence stays low once the robot outgrows the neighbourhood."
+            } else {
+                "Unlike the paper, the stages do not get cheaper once the robot outgrows the neighbourhood."
+            }
+        );
+    }
+    let f3_plot = f3.clone();
     crate::plot::write(
         &Plot {
             title: "Figure 3: IGAPS episodes to convergence per stage (free)",
             x_label: "modules in the stage",
             y_label: "episodes to convergence (stage)",
-            series: vec![Series { name: "IGAPS stage".into(), points: f3 }],
+            series: vec![Series { name: "IGAPS stage".into(), points: f3_plot }],
             log_y: true,
+            legend: SeriesLabelPosition::UpperLeft,
         },
         &plots("fig3_incremental_stages"),
     )?;
@@ -634,6 +753,13 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
             let fast = gait_rewards(ctx, Gait::HandFast, MotionModel::Free, n, 50)?;
             let (fm, fs) = mean_std(&fast);
             let spec = world_spec(MotionModel::Free, n, 50);
+            write_eval_config(
+                ctx,
+                &format!("eval-igaps-policy-of-10-free-{n}"),
+                "policy: the IGAPS θ at the end of its 10-module stage",
+                &spec,
+                7,
+            )?;
             let mut per_seed = Vec::new();
             for pol in &ten_policies {
                 let mut world = spec.build(None)?;
@@ -662,6 +788,34 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
         s_ten.push((n as f64, tm, ts));
     }
     write_atomic(&data("fig4_reward_vs_modules.csv"), fig4.as_bytes())?;
+    {
+        let at = |v: &[(f64, f64, f64)], n: f64| v.iter().find(|x| x.0 == n).map(|x| x.1).unwrap_or(f64::NAN);
+        let (first, last) = (4.0, p.largest as f64);
+        let falls = at(&s_fast, last) < at(&s_fast, first);
+        let ratio = at(&s_igaps, 9.0) / at(&s_fast, 9.0);
+        notes.fig4 = format!(
+            "From 4 to {} modules hand-fast's reward goes from {} to {} and IGAPS's from {} to {}; the 10-module policy              reaches {} at 10 modules and {} at {}. {} At 9 modules IGAPS reaches {:.0}% of hand-fast's reward, {}.",
+            p.largest,
+            fmt_num(at(&s_fast, first), 1),
+            fmt_num(at(&s_fast, last), 1),
+            fmt_num(at(&s_igaps, first), 1),
+            fmt_num(at(&s_igaps, last), 1),
+            fmt_num(at(&s_ten, 10.0), 1),
+            fmt_num(at(&s_ten, last), 1),
+            p.largest,
+            if falls {
+                "As in the paper, reward falls as the robot grows."
+            } else {
+                "Unlike the paper, hand-fast's reward does not fall with size."
+            },
+            100.0 * ratio,
+            if ratio >= 0.95 {
+                "as in the paper, where the best hand-designed policy did only as well as the learned one"
+            } else {
+                "unlike the paper, where the best hand-designed policy did only as well as the learned one"
+            }
+        );
+    }
     crate::plot::write(
         &Plot {
             title: "Figure 4: mean reward against robot size (free, T = 50)",
@@ -673,6 +827,7 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
                 Series { name: "IGAPS policy of 10 modules".into(), points: s_ten },
             ],
             log_y: false,
+            legend: SeriesLabelPosition::UpperRight,
         },
         &plots("fig4_reward_vs_modules"),
     )?;
@@ -716,6 +871,24 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
         );
     }
     write_atomic(&data("sectionVC_obstacles.csv"), vc.as_bytes())?;
+    {
+        let z = learner_stats(&obst.from_zero);
+        let w = learner_stats(&obst.warm);
+        let eps = 0.02 * 50.0;
+        notes.vc = format!(
+            "Starting from the obstacle-free θ ends at {} against {} from θ = 0 (difference {:+.1}; ε = {eps}). {}",
+            fmt_num(w.reward_mean, 1),
+            fmt_num(z.reward_mean, 1),
+            w.reward_mean - z.reward_mean,
+            if w.reward_mean < z.reward_mean - eps {
+                "As in the paper, the naive incremental approach does not work well: it is worse than learning with obstacles from the start."
+            } else if w.reward_mean > z.reward_mean + eps {
+                "Unlike the paper, the obstacle-free start helps here."
+            } else {
+                "The two are within ε of each other: the obstacle-free start neither helps nor hurts here, where the paper found it did not work well."
+            }
+        );
+    }
     let mut curves = Vec::new();
     for (name, runs) in [("from θ = 0", &obst.from_zero), ("from the obstacle-free θ", &obst.warm)] {
         curves.push(Series { name: name.into(), points: block_curve(runs, 200) });
@@ -727,6 +900,7 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
             y_label: "mean reward (block of 200)",
             series: curves,
             log_y: false,
+            legend: SeriesLabelPosition::LowerRight,
         },
         &plots("sectionVC_obstacles"),
     )?;
@@ -743,6 +917,7 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
             y_label: "mean reward (block of 200)",
             series,
             log_y: false,
+            legend: SeriesLabelPosition::LowerRight,
         },
         &plots("curves_free_9"),
     )?;
@@ -756,7 +931,7 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
     if let Some(pol) = &best.policy {
         write_atomic(&out.join("policies").join("best-gaps-free-9.json"), &serde_json::to_vec(pol)?)?;
     }
-    Ok(report(ctx, &free, &sliding, &t1_md, &ts_md, (q_sd, q_range), &vc_md, &hand_rules, &learned, best.seed))
+    Ok(report(ctx, &free, &sliding, &t1_md, &ts_md, (q_sd, q_range), &vc_md, &hand_rules, &learned, best.seed, &notes))
 }
 
 /// A row of Figure 4: size, then mean and std of IGAPS, hand-fast and the 10-module policy.
@@ -787,6 +962,7 @@ fn report(
     hand_rules: &str,
     learned: &str,
     best_seed: u64,
+    notes: &Notes,
 ) -> String {
     let p = ctx.profile;
     let wall = ctx.started.elapsed().as_secs_f64();
@@ -794,6 +970,7 @@ fn report(
     let d = learner_stats(&free.dgaps);
     let (fast, _) = mean_std(&free.fast);
     let (shape, _) = mean_std(&free.shape);
+    let igaps_stage = stage_stats(&free.igaps, 9).1;
     let mut r = String::new();
     let _ = writeln!(r, "# modlearn reproduction of Varshavskaya, Kaelbling & Rus (IROS 2004)\n");
     let _ = writeln!(
@@ -812,10 +989,12 @@ fn report(
         r,
         "The paper does not state its episode length, learning rate, temperature or the exact motion rules. We use \
          SPEC v1: `T = 50` turns (the paper's rewards, 37.7 = 94%, imply an achievable reward of about 40, so its `T` was \
-         probably 40), `α = 0.003` and `τ = 1` (chosen by the sweep in `docs/learning-defaults.md`), random module order \
+         probably 40), `α = {}` and `τ = {}` (the defaults, chosen by the sweep in `docs/learning-defaults.md`), random module order \
          every turn, and the `free` motion model (Moore-connected \"dots\" moving over their peers) as the headline, with \
          the `sliding`-squares model as its own section. Convergence is SPEC section 9's rule (blocks of 100 episodes, \
-         a plateau of 10 blocks within ±2% of T); the paper's own rule is not stated. Percentages are of `T`.\n"
+         a plateau of 10 blocks within ±2% of T); the paper's own rule is not stated. Percentages are of `T`.\n",
+        LearnConfig::default().alpha,
+        LearnConfig::default().tau
     );
     let _ = writeln!(
         r,
@@ -831,20 +1010,44 @@ fn report(
     );
     let _ = writeln!(
         r,
-        "**Where we agree and differ.** As in the paper, the hand-designed fast gait ({:.0}% of T) beats the shape-keeping \
-         one ({:.0}%, the paper's [2]: 33%), and IGAPS's last stage converges much faster than GAPS from zero. Unlike \
-         the paper, plain GAPS with the paper's algorithm reaches only {:.0}% of T here (the paper: 94%): with a constant \
-         `α` and no masking it locks into poor local optima in our model, and {}/{} seeds converged by SPEC's strict \
-         rule within {} episodes. DGAPS reaches {:.0}% ({}/{} converged).\n",
-        percent_of_t(fast, 50),
-        percent_of_t(shape, 50),
+        "**Where we agree and differ.** {} The last IGAPS stage (6 → 9) converged after {} episodes on average against \
+         {} for GAPS from θ = 0, {} (the paper: 90 against 10,000). Plain GAPS, the paper's algorithm, ends at {:.0}% of T \
+         (the paper: 94%), {}; {}/{} seeds converged by SPEC's rule within {} episodes. DGAPS ends at {:.0}% ({}/{} \
+         converged; the paper: 89%). The paper's `*` marks Q-learning's reward as not converged; ours oscillates too \
+         (see below), {}/{} seeds converged.\n",
+        if fast > shape {
+            format!(
+                "As in the paper, the fast hand-designed gait ({:.0}% of T) beats the shape-keeping one ({:.0}%; the paper's [2]: 33%).",
+                percent_of_t(fast, 50),
+                percent_of_t(shape, 50)
+            )
+        } else {
+            format!(
+                "Unlike the paper, the shape-keeping gait ({:.0}%) is not slower than the fast one ({:.0}%).",
+                percent_of_t(shape, 50),
+                percent_of_t(fast, 50)
+            )
+        },
+        fmt_num(igaps_stage, 0),
+        fmt_num(g.conv_mean, 0),
+        if igaps_stage < g.conv_mean { "much faster, as in the paper" } else { "not faster, unlike the paper" },
         percent_of_t(g.reward_mean, 50),
+        if g.reward_mean < 0.9 * fast {
+            format!(
+                "far below hand-fast's {:.0}%: with a constant `α` and no masking it settles on poorer gaits in our model",
+                percent_of_t(fast, 50)
+            )
+        } else {
+            "close to hand-fast, as in the paper".to_string()
+        },
         g.converged,
         g.seeds,
         p.episodes,
         percent_of_t(d.reward_mean, 50),
         d.converged,
-        d.seeds
+        d.seeds,
+        learner_stats(&free.q).converged,
+        free.q.len()
     );
     let _ = writeln!(r, "![learning curves](plots/curves_free_9.png)\n");
     let _ = writeln!(r, "## Figure 2 — convergence time against robot size\n");
@@ -853,15 +1056,16 @@ fn report(
         "Paper: \"a dramatic decrease in convergence time\" with incremental learning (its figure did not survive). \
          Ours: GAPS from θ = 0 at each size versus the IGAPS stage at that size (schedule 2, 3, 4, 6, 9); error bars are \
          one standard deviation over converged seeds. Data: `data/fig2_convergence_vs_modules.csv`.\n\n\
-         ![Figure 2](plots/fig2_convergence_vs_modules.png)\n"
+         ![Figure 2](plots/fig2_convergence_vs_modules.png)\n\n{}\n",
+        notes.fig2
     );
     let _ = writeln!(r, "## Figure 3 — incremental convergence time per stage\n");
     let _ = writeln!(
         r,
         "Paper: once the robot is as large as the 8-cell neighbourhood, the incremental learner's convergence times \
          \"stay steadily low\". Ours: IGAPS with schedule 2, 3, …, {} ({} seeds, stage budget {}). \
-         Data: `data/fig3_incremental_stages.csv`.\n\n![Figure 3](plots/fig3_incremental_stages.png)\n",
-        p.largest, p.figure_seeds, p.stage_budget
+         Data: `data/fig3_incremental_stages.csv`.\n\n![Figure 3](plots/fig3_incremental_stages.png)\n\n{}\n",
+        p.largest, p.figure_seeds, p.stage_budget, notes.fig3
     );
     let _ = writeln!(r, "## Figure 4 — reward against robot size\n");
     let _ = writeln!(
@@ -869,8 +1073,8 @@ fn report(
         "Paper: rewards decrease with size because locomotion over a substrate of peers takes longer; the best \
          hand-designed policy does only as well as the learned one. Ours: the reward of each IGAPS stage (mean of its \
          last 1,000 episodes), hand-fast, and the IGAPS policy of the 10-module stage run unchanged at every size \
-         ({} episodes each). Data: `data/fig4_reward_vs_modules.csv`.\n\n![Figure 4](plots/fig4_reward_vs_modules.png)\n",
-        p.eval_episodes
+         ({} episodes each). Data: `data/fig4_reward_vs_modules.csv`.\n\n![Figure 4](plots/fig4_reward_vs_modules.png)\n\n{}\n",
+        p.eval_episodes, notes.fig4
     );
     let _ = writeln!(r, "## Section V.C — obstacles\n");
     let _ = writeln!(
@@ -882,7 +1086,7 @@ fn report(
         p.figure_seeds.max(2)
     );
     r.push_str(vc);
-    let _ = writeln!(r, "\n![Section V.C](plots/sectionVC_obstacles.png)\n");
+    let _ = writeln!(r, "\n{}\n\n![Section V.C](plots/sectionVC_obstacles.png)\n", notes.vc);
     let _ = writeln!(r, "## Table II — the best hand-designed rules (hand-fast, `free`)\n");
     let _ = writeln!(
         r,

@@ -30,6 +30,11 @@ pub struct RulesArgs {
 }
 
 pub fn main(args: RulesArgs) -> Result<()> {
+    anyhow::ensure!(
+        (0.0..=1.0).contains(&args.min_prob),
+        "--min-prob must be a probability in [0, 1], not {}",
+        args.min_prob
+    );
     let policy = load_policy(&args.policy)?;
     let mut rules = extract_rules(&policy, args.table)?;
     rules.retain(|r| r.probability >= args.min_prob && !(args.moving_only && r.action == Action::Nop));
@@ -54,9 +59,14 @@ pub fn main(args: RulesArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(());
     }
+    let legend = match policy.observation {
+        modlearn_sim::ObservationMode::Binary => "`x` occupied (module, obstacle or ground), `.` empty",
+        modlearn_sim::ObservationMode::Ternary => "`o` module, `#` obstacle or ground, `.` empty",
+    };
     println!(
-        "{} rules of {} ({} observations; `o` module, `#` obstacle or ground, `.` empty; the centre shows the action)",
+        "{} rule{} of {} ({} observations; {legend}; the centre shows the action)",
         rules.len(),
+        if rules.len() == 1 { "" } else { "s" },
         args.policy.display(),
         policy.observation
     );

@@ -78,8 +78,9 @@ pub fn report(args: &RunArgs, resolved: &Resolved, modules: usize, rewards: &[f6
         println!("{v}");
     } else {
         println!(
-            "{} episodes of `{}`, {} modules, T = {}, {} motion: reward {:.3} ± {:.3} ({:.1}% ± {:.1}% of T)",
+            "{} episode{} of `{}`, {} modules, T = {}, {} motion: reward {:.3} ± {:.3} ({:.1}% ± {:.1}% of T)",
             args.episodes,
+            if args.episodes == 1 { "" } else { "s" },
             args.controller,
             modules,
             turns,

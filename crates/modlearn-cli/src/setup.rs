@@ -79,10 +79,16 @@ impl WorldArgs {
             order: self.order.or(sc.and_then(|s| s.order)).unwrap_or_default(),
             turns: self.turns.or(sc.and_then(|s| s.turns)).unwrap_or(DEFAULT_TURNS),
         };
-        anyhow::ensure!(config.turns > 0, "--turns must be at least 1");
+        anyhow::ensure!(config.turns > 0, "the number of turns must be at least 1");
         let shape = match (self.modules, sc) {
             (Some(n), _) => {
-                anyhow::ensure!(n > 0, "--modules must be at least 1");
+                anyhow::ensure!(n > 0, "the number of modules must be at least 1, not {n}");
+                if let Some(s) = sc.filter(|s| !s.modules.is_empty() && s.modules.len() != n) {
+                    eprintln!(
+                        "note: {n} modules in the default start shape replace the scenario's robot of {}",
+                        s.modules.len()
+                    );
+                }
                 let origin =
                     sc.and_then(|s| s.modules.iter().map(|p| p.x).min()).map(|x| Pos::new(x, 0)).unwrap_or_default();
                 default_shape(n, origin)

@@ -17,9 +17,9 @@ pub struct ShowArgs {
     /// Show this trace file (SPEC section 11) instead of running an episode
     #[arg(long, value_name = "FILE")]
     pub trace: Option<PathBuf>,
-    /// Controller of the episode: random, hand-fast, hand-shape, policy:FILE, greedy:FILE
-    #[arg(long, default_value = "hand-fast")]
-    pub controller: String,
+    /// Controller of the episode: random, hand-fast, hand-shape, policy:FILE, greedy:FILE [default: hand-fast]
+    #[arg(long, conflicts_with = "trace")]
+    pub controller: Option<String>,
     /// Seed of the episode
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -62,24 +62,20 @@ pub fn main(args: ShowArgs) -> Result<()> {
             (trace, path.display().to_string())
         }
         None => {
+            let name = args.controller.as_deref().unwrap_or("hand-fast");
             let resolved = args.world.resolve()?;
             let mut world = resolved.world()?;
-            let mut ctrl = controller(&args.controller, &world)?;
+            let mut ctrl = controller(name, &world)?;
             let trace = Trace::record(&mut world, &mut ctrl, &mut rng_from_seed(args.seed));
             if let Some(path) = &args.save_trace {
                 let mut tw = modlearn_sim::TraceWriter::new(Vec::new());
                 let mut world = resolved.world()?;
-                let mut ctrl = controller(&args.controller, &world)?;
+                let mut ctrl = controller(name, &world)?;
                 world.run_episode(&mut ctrl, &mut rng_from_seed(args.seed), &mut tw);
                 write_atomic(path, &tw.finish()?)?;
             }
-            let title = format!(
-                "{} — {} modules, {} motion, seed {}",
-                args.controller,
-                world.len(),
-                resolved.config.motion,
-                args.seed
-            );
+            let title =
+                format!("{} — {} modules, {} motion, seed {}", name, world.len(), resolved.config.motion, args.seed);
             (trace, title)
         }
     };

@@ -6,7 +6,9 @@ use crate::setup::WorldArgs;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use modlearn_learn::{Algo, Checkpoint, Exploration, LearnConfig, Mask, ShapeSpec, StageReport, Trainer, WorldSpec};
+use modlearn_learn::{
+    Algo, Checkpoint, Exploration, LearnConfig, Mask, Normalize, Preset, ShapeSpec, StageReport, Trainer, WorldSpec,
+};
 use modlearn_sim::{Pos, percent_of_t};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -30,7 +32,12 @@ pub struct TrainArgs {
     /// Episodes per seed (for igaps: a cap on all stages together) [default: 20000]
     #[arg(long, short = 'k')]
     pub episodes: Option<u64>,
-    /// GAPS learning rate α [default: 0.003, chosen by the sweep in docs/learning-defaults.md]
+    /// A named set of ingredients: paper (the paper's algorithm) or best (see
+    /// docs/learning.md); the config file's [learn] values and the flags
+    /// below override it [default: paper]
+    #[arg(long)]
+    pub preset: Option<Preset>,
+    /// GAPS learning rate α [default: 0.02, chosen by the sweep in docs/learning-defaults.md]
     #[arg(long, allow_negative_numbers = true)]
     pub alpha: Option<f64>,
     /// Boltzmann temperature τ [default: 1]
@@ -39,6 +46,30 @@ pub struct TrainArgs {
     /// Action masking: none (the paper's) or illegal (softmax over possible moves) [default: none]
     #[arg(long)]
     pub mask: Option<Mask>,
+    /// Reward baseline rate β: update with R − b, b the running mean of past
+    /// rewards (0 = off) [default: 0]
+    #[arg(long, allow_negative_numbers = true)]
+    pub baseline: Option<f64>,
+    /// Step-size schedule α_t = α / (1 + t/T0), T0 in episodes (0 = constant α) [default: 0]
+    #[arg(long, value_name = "T0")]
+    pub alpha_decay: Option<u64>,
+    /// Temperature schedule: start at this τ and reach --tau after --tau-episodes,
+    /// linearly in 1/τ (0 = constant τ) [default: 0]
+    #[arg(long, allow_negative_numbers = true)]
+    pub tau_start: Option<f64>,
+    /// Length of the temperature schedule, in episodes [default: 0]
+    #[arg(long)]
+    pub tau_episodes: Option<u64>,
+    /// Step normalisation by visits: none (the paper's), episode (×450/(N·T)) or
+    /// row (each row's step ÷ its visits) [default: none]
+    #[arg(long)]
+    pub normalize: Option<Normalize>,
+    /// DGAPS: rounds of neighbour gossip of the local rewards before each update (0 = off) [default: 0]
+    #[arg(long, value_name = "ROUNDS")]
+    pub share_reward: Option<u32>,
+    /// DGAPS: neighbour parameter mixing μ in [0, 1] after each update (0 = off) [default: 0]
+    #[arg(long, value_name = "MU", allow_negative_numbers = true)]
+    pub share_params: Option<f64>,
     /// Q-learning: exploration rate ε of ε-greedy [default: 0.1]
     #[arg(long, allow_negative_numbers = true)]
     pub epsilon: Option<f64>,
@@ -212,6 +243,17 @@ impl TrainArgs {
             Some(p) => load_toml(p)?,
             None => TrainFile::default(),
         };
+        if let Some(preset) = self.preset {
+            // Defaults < preset < the file's [learn] keys < flags.
+            let keys: toml::Table = match &self.config {
+                Some(p) => {
+                    load_toml::<toml::Table>(p)?.get("learn").and_then(|l| l.as_table().cloned()).unwrap_or_default()
+                }
+                None => toml::Table::new(),
+            };
+            let algo = self.algo.unwrap_or(file.learn.algo);
+            file.learn = overlay(LearnConfig::preset(preset, algo), &keys)?;
+        }
         let w = &self.world;
         let fw = &mut file.world;
         let world_args = WorldArgs {
@@ -236,6 +278,27 @@ impl TrainArgs {
         }
         if let Some(v) = self.mask {
             l.mask = v;
+        }
+        if let Some(v) = self.baseline {
+            l.baseline = v;
+        }
+        if let Some(v) = self.alpha_decay {
+            l.alpha_decay = v;
+        }
+        if let Some(v) = self.tau_start {
+            l.tau_start = v;
+        }
+        if let Some(v) = self.tau_episodes {
+            l.tau_episodes = v;
+        }
+        if let Some(v) = self.normalize {
+            l.normalize = v;
+        }
+        if let Some(v) = self.share_reward {
+            l.share_reward = v;
+        }
+        if let Some(v) = self.share_params {
+            l.share_params = v;
         }
         if let Some(v) = self.epsilon {
             l.q.epsilon = v;
@@ -315,6 +378,25 @@ impl TrainArgs {
         };
         Ok(ResolvedTrain { world, learn: file.learn, run: file.run, spec })
     }
+}
+
+/// `base` with the keys of a `[learn]` table written over it (nested tables
+/// such as `[learn.q]` key by key).
+fn overlay(base: LearnConfig, keys: &toml::Table) -> Result<LearnConfig> {
+    let mut v = toml::Table::try_from(&base)?;
+    for (k, x) in keys {
+        match (v.get_mut(k), x) {
+            (Some(toml::Value::Table(t)), toml::Value::Table(sub)) => {
+                for (k2, x2) in sub {
+                    t.insert(k2.clone(), x2.clone());
+                }
+            }
+            _ => {
+                v.insert(k.clone(), x.clone());
+            }
+        }
+    }
+    Ok(v.try_into()?)
 }
 
 /// The per-seed file of a checkpoint: the trainer's state and the wall time so far.

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::convergence::ConvergenceParams;
 use crate::error::LearnError;
+use crate::gaps::{Comm, GapsOptions, Normalize};
 use crate::policy::Mask;
 use crate::qlearn::QParams;
 
@@ -169,6 +170,23 @@ impl ConvergenceConfig {
 /// the sweep recorded in `docs/learning-defaults.md`.
 pub const DEFAULT_ALPHA: f64 = 0.02;
 
+/// `α` of the `best` preset (GAPS, IGAPS).
+pub const BEST_ALPHA: f64 = 0.02;
+/// `α` of the `best` preset for DGAPS.
+pub const BEST_DGAPS_ALPHA: f64 = 0.1;
+/// Baseline rate of the `best` preset.
+pub const BEST_BASELINE: f64 = 0.01;
+/// Step-size schedule `t0` of the `best` preset.
+pub const BEST_ALPHA_DECAY: u64 = 0;
+/// Temperature schedule start of the `best` preset.
+pub const BEST_TAU_START: f64 = 2.0;
+/// Temperature schedule length of the `best` preset.
+pub const BEST_TAU_EPISODES: u64 = 5_000;
+/// DGAPS reward gossip rounds of the `best` preset.
+pub const BEST_SHARE_REWARD: u32 = 10;
+/// DGAPS parameter mixing of the `best` preset.
+pub const BEST_SHARE_PARAMS: f64 = 1.0;
+
 /// Default episode budget of one IGAPS stage.
 pub const DEFAULT_STAGE_BUDGET: u64 = 10_000;
 
@@ -193,6 +211,62 @@ pub struct LearnConfig {
     pub q: QParams,
     /// The convergence measure's parameters.
     pub convergence: ConvergenceConfig,
+    /// Reward baseline rate `β` (0 = off, the paper's): GAPS-family updates
+    /// use `R − b`, `b` the running mean of past rewards (per module for DGAPS).
+    pub baseline: f64,
+    /// Step-size schedule `t0` in episodes (0 = off, constant `α`):
+    /// `α_t = α / (1 + t / t0)`.
+    pub alpha_decay: u64,
+    /// Temperature schedule start `τ_0` (0 = off, constant `τ`): the
+    /// temperature goes from `tau_start` to `tau` over `tau_episodes`, linearly in `1/τ`.
+    pub tau_start: f64,
+    /// Length of the temperature schedule, in episodes.
+    pub tau_episodes: u64,
+    /// Step normalisation by the episode's visits (`none` = the paper's).
+    pub normalize: Normalize,
+    /// DGAPS: rounds of neighbour gossip of the local rewards before the update (0 = off).
+    pub share_reward: u32,
+    /// DGAPS: neighbour parameter mixing `μ ∈ [0, 1]` after the update (0 = off).
+    pub share_params: f64,
+}
+
+/// A named set of ingredients (`modlearn train --preset NAME`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Preset {
+    /// The paper's algorithm: [`LearnConfig::default`].
+    #[default]
+    Paper,
+    /// The ingredients that close the gap to the hand-designed gait
+    /// (`docs/learning.md`).
+    Best,
+}
+
+impl Preset {
+    /// The command-line name.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Preset::Paper => "paper",
+            Preset::Best => "best",
+        }
+    }
+}
+
+impl std::fmt::Display for Preset {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Preset {
+    type Err = LearnError;
+    fn from_str(s: &str) -> Result<Preset, LearnError> {
+        match s {
+            "paper" => Ok(Preset::Paper),
+            "best" => Ok(Preset::Best),
+            _ => Err(LearnError::UnknownName { what: "preset", value: s.to_string(), expected: "paper, best" }),
+        }
+    }
 }
 
 impl Default for LearnConfig {
@@ -206,6 +280,13 @@ impl Default for LearnConfig {
             stage_budget: DEFAULT_STAGE_BUDGET,
             q: QParams::default(),
             convergence: ConvergenceConfig::default(),
+            baseline: 0.0,
+            alpha_decay: 0,
+            tau_start: 0.0,
+            tau_episodes: 0,
+            normalize: Normalize::None,
+            share_reward: 0,
+            share_params: 0.0,
         }
     }
 }
@@ -228,6 +309,48 @@ fn in_unit(name: &'static str, value: f64, open_low: bool) -> Result<(), LearnEr
 }
 
 impl LearnConfig {
+    /// The configuration of a [`Preset`] for `algo` (every other setting at its default).
+    pub fn preset(preset: Preset, algo: Algo) -> LearnConfig {
+        let base = LearnConfig { algo, ..LearnConfig::default() };
+        match preset {
+            Preset::Paper => base,
+            Preset::Best => {
+                let mut c = LearnConfig {
+                    mask: Mask::Illegal,
+                    alpha: BEST_ALPHA,
+                    baseline: BEST_BASELINE,
+                    alpha_decay: BEST_ALPHA_DECAY,
+                    tau_start: BEST_TAU_START,
+                    tau_episodes: BEST_TAU_EPISODES,
+                    normalize: Normalize::None,
+                    ..base
+                };
+                if algo == Algo::Dgaps {
+                    c.alpha = BEST_DGAPS_ALPHA;
+                    c.share_reward = BEST_SHARE_REWARD;
+                    c.share_params = BEST_SHARE_PARAMS;
+                }
+                c
+            }
+        }
+    }
+
+    /// The GAPS-family ingredients of this configuration.
+    pub fn gaps_options(&self) -> GapsOptions {
+        GapsOptions {
+            baseline: self.baseline,
+            alpha_decay: self.alpha_decay,
+            tau_start: self.tau_start,
+            tau_episodes: self.tau_episodes,
+            normalize: self.normalize,
+        }
+    }
+
+    /// The DGAPS communication settings of this configuration.
+    pub fn comm(&self) -> Comm {
+        Comm { reward_rounds: self.share_reward, mix: self.share_params }
+    }
+
     /// The IGAPS schedule for a robot of `n` modules: the given one, or `2, 3, …, n`.
     pub fn schedule_for(&self, n: usize) -> Vec<usize> {
         match &self.schedule {
@@ -241,6 +364,18 @@ impl LearnConfig {
     pub fn validate(&self, modules: usize, turns: u32) -> Result<(), LearnError> {
         positive("alpha", self.alpha)?;
         positive("tau", self.tau)?;
+        in_unit("baseline", self.baseline, false)?;
+        in_unit("share_params", self.share_params, false)?;
+        if self.tau_start != 0.0 {
+            positive("tau_start", self.tau_start)?;
+            if self.tau_episodes == 0 {
+                return Err(LearnError::BadParameter {
+                    name: "tau_episodes",
+                    value: 0.0,
+                    expected: "at least 1 episode when tau_start is set",
+                });
+            }
+        }
         if self.algo == Algo::QLearning {
             in_unit("q.alpha", self.q.alpha, true)?;
             in_unit("q.gamma", self.q.gamma, false)?;

@@ -1,8 +1,151 @@
 //! GAPS and distributed GAPS (SPEC section 8; the paper's Algorithms 1 and 2).
 
-use modlearn_sim::{Action, Controller, Decision, EpisodeOutcome, NUM_ACTIONS, SimRng};
+use modlearn_sim::{Action, Controller, Decision, EpisodeOutcome, MotionModel, NUM_ACTIONS, Pos, SimRng, World};
+use serde::{Deserialize, Serialize};
 
+use crate::error::LearnError;
 use crate::policy::{BoltzmannTable, Mask};
+
+/// How the GAPS step is scaled by the episode's visits (option `normalize`).
+///
+/// The paper's step `α R (C − π N)` grows with the number of visits, about
+/// `N · T`, so a good `α` depends on the robot's size and the episode's length.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Normalize {
+    /// The paper's step (the default).
+    #[default]
+    None,
+    /// The step times `450 / Σ_o N[o]` (450 = 9 modules × 50 turns): the same
+    /// as `none` at `N = 9, T = 50`, and `α` keeps its meaning at other sizes
+    /// (IGAPS stages, warm starts).
+    Episode,
+    /// Each visited row's step divided by its visits `N[o]`:
+    /// `θ[o][a] += α R (C[o][a]/N[o] − π(a|o))`, so that a rarely seen
+    /// observation learns as fast as a common one.
+    Row,
+}
+
+impl Normalize {
+    /// The config name (`none`, `episode`, `row`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Normalize::None => "none",
+            Normalize::Episode => "episode",
+            Normalize::Row => "row",
+        }
+    }
+}
+
+impl std::fmt::Display for Normalize {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Normalize {
+    type Err = LearnError;
+    fn from_str(s: &str) -> Result<Normalize, LearnError> {
+        match s {
+            "none" => Ok(Normalize::None),
+            "episode" => Ok(Normalize::Episode),
+            "row" => Ok(Normalize::Row),
+            _ => {
+                Err(LearnError::UnknownName { what: "normalize", value: s.to_string(), expected: "none, episode, row" })
+            }
+        }
+    }
+}
+
+/// The visits of one episode at `N = 9, T = 50`, the reference of [`Normalize::Episode`].
+pub const REFERENCE_VISITS: f64 = 450.0;
+
+/// The ingredients of a GAPS-family update beyond the paper's (every one off
+/// in [`GapsOptions::default`], which is the paper's algorithm).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GapsOptions {
+    /// Reward baseline rate `β` (0 = off): the update uses `R − b`, where `b`
+    /// is the running mean of the learner's past rewards (exact mean over the
+    /// first `1/β` episodes, then exponential with rate `β`).
+    pub baseline: f64,
+    /// Step-size schedule `t0` (0 = off): `α_t = α / (1 + t / t0)` at the
+    /// learner's episode `t` (from 0).
+    pub alpha_decay: u64,
+    /// Temperature schedule (0 = off): the episode-`t` temperature goes from
+    /// `tau_start` to the final `τ` over `tau_episodes` episodes, linearly in
+    /// `1/τ`, then stays at `τ`.
+    pub tau_start: f64,
+    /// The length of the temperature schedule, in episodes.
+    pub tau_episodes: u64,
+    /// Step normalisation by visits.
+    pub normalize: Normalize,
+}
+
+impl GapsOptions {
+    /// The step size of the learner's episode `t` (from 0).
+    pub fn alpha_at(&self, alpha: f64, t: u64) -> f64 {
+        if self.alpha_decay == 0 { alpha } else { alpha / (1.0 + t as f64 / self.alpha_decay as f64) }
+    }
+
+    /// The temperature of episode `t` (from 0) for a final temperature `tau`.
+    pub fn tau_at(&self, tau: f64, t: u64) -> f64 {
+        if self.tau_start <= 0.0 || t >= self.tau_episodes {
+            return tau;
+        }
+        let f = t as f64 / self.tau_episodes as f64;
+        let inv = (1.0 - f) / self.tau_start + f / tau;
+        1.0 / inv
+    }
+
+    fn tau_scheduled(&self) -> bool {
+        self.tau_start > 0.0 && self.tau_episodes > 0
+    }
+}
+
+/// A running mean of past rewards (the baseline `b`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Baseline {
+    /// The current `b` (0 before any episode).
+    pub mean: f64,
+    /// Rewards seen.
+    pub count: u64,
+}
+
+impl Baseline {
+    /// Takes in one reward with rate `β`: `b += max(β, 1/count) · (R − b)`.
+    pub fn push(&mut self, reward: f64, rate: f64) {
+        self.count += 1;
+        let r = rate.max(1.0 / self.count as f64);
+        self.mean += r * (reward - self.mean);
+    }
+}
+
+/// A learner's state beyond its table: episodes learned from (the clock of
+/// the schedules) and its baseline.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LearnerState {
+    /// Episodes this learner has updated from.
+    pub episodes: u64,
+    /// Its reward baseline.
+    pub baseline: Baseline,
+}
+
+impl LearnerState {
+    /// The step `α_t · (R − b)` of the episode just run; then advances the
+    /// clock and takes `reward` into the baseline.
+    pub fn step(&mut self, options: &GapsOptions, alpha: f64, reward: f64) -> f64 {
+        let a = options.alpha_at(alpha, self.episodes);
+        let advantage = if options.baseline > 0.0 {
+            let adv = reward - self.baseline.mean;
+            self.baseline.push(reward, options.baseline);
+            adv
+        } else {
+            reward
+        };
+        self.episodes += 1;
+        a * advantage
+    }
+}
 
 /// One episode's experience of one learner: `N[o]`, `C[o][a]` and, with
 /// masking, `Σ_t π_t(a|o)`; plus the list of visited observations, so that
@@ -41,17 +184,37 @@ impl EpisodeCounts {
         }
     }
 
+    /// The episode's visits over all rows, `Σ_o N[o]`.
+    pub(crate) fn total_visits(&self) -> u64 {
+        self.visited.iter().map(|&o| self.n[o as usize] as u64).sum()
+    }
+
     /// Applies `θ[o][a] += step · (C[o][a] − π(a|o)·N[o])` (or, with masking,
-    /// `step · (C[o][a] − Σ_t π_t(a|o))`) to every visited row, adds the
-    /// visits to `visits`, and clears the counts for the next episode.
-    pub(crate) fn apply(&mut self, table: &mut BoltzmannTable, step: f64, visits: &mut [u64]) {
+    /// `step · (C[o][a] − Σ_t π_t(a|o))`) to every visited row, the step
+    /// scaled as `normalize` says; adds the visits to `visits`, and clears
+    /// the counts for the next episode.
+    pub(crate) fn apply_normalized(
+        &mut self,
+        table: &mut BoltzmannTable,
+        step: f64,
+        normalize: Normalize,
+        visits: &mut [u64],
+    ) {
         let masked = !self.expected.is_empty();
+        let step = match normalize {
+            Normalize::Episode => {
+                let total = self.total_visits();
+                if total == 0 { step } else { step * REFERENCE_VISITS / total as f64 }
+            }
+            _ => step,
+        };
         for &o in &self.visited {
             let o = o as usize;
             let n = self.n[o];
             visits[o] += n as u64;
             // A zero step leaves θ unchanged, so the row's cache stays valid.
             if step != 0.0 {
+                let step = if normalize == Normalize::Row { step / n as f64 } else { step };
                 let c = &self.c[o];
                 let mut delta = [0.0; NUM_ACTIONS];
                 if masked {
@@ -105,6 +268,7 @@ fn choose(
 /// all modules and turns; after each episode
 /// `θ[o][a] += α · R · (C[o][a] − π(a|o) · N[o])` with the global reward `R`
 /// (with `mask = illegal`, the masked policy's gradient, SPEC section 8).
+/// [`GapsOptions`] add a baseline, schedules and normalisation (all off by default).
 ///
 /// As a [`Controller`] it learns from the episodes it is run in: the update
 /// happens in [`Controller::end_episode`].
@@ -112,9 +276,12 @@ fn choose(
 pub struct Gaps {
     table: BoltzmannTable,
     alpha: f64,
+    tau: f64,
     mask: Mask,
     counts: EpisodeCounts,
     visits: Vec<u64>,
+    options: GapsOptions,
+    state: LearnerState,
 }
 
 impl Gaps {
@@ -123,10 +290,53 @@ impl Gaps {
         Gaps::with_table(BoltzmannTable::new(obs_size, tau), alpha, mask)
     }
 
-    /// A learner starting from the given table (IGAPS stages, resumed runs).
+    /// A learner starting from the given table (IGAPS stages, resumed runs);
+    /// its temperature is the final `τ` of any temperature schedule.
     pub fn with_table(table: BoltzmannTable, alpha: f64, mask: Mask) -> Gaps {
         let n = table.obs_size();
-        Gaps { counts: EpisodeCounts::new(n, mask), visits: vec![0; n], table, alpha, mask }
+        Gaps {
+            counts: EpisodeCounts::new(n, mask),
+            visits: vec![0; n],
+            tau: table.tau(),
+            table,
+            alpha,
+            mask,
+            options: GapsOptions::default(),
+            state: LearnerState::default(),
+        }
+    }
+
+    /// The same learner with the given options.
+    pub fn with_options(mut self, options: GapsOptions) -> Gaps {
+        self.options = options;
+        self.sync_tau();
+        self
+    }
+
+    /// The options.
+    pub fn options(&self) -> &GapsOptions {
+        &self.options
+    }
+
+    /// The state beyond the table (clock, baseline).
+    pub fn state(&self) -> LearnerState {
+        self.state
+    }
+
+    /// Restores the state beyond the table (resume).
+    pub fn set_state(&mut self, state: LearnerState) {
+        self.state = state;
+        self.sync_tau();
+    }
+
+    /// Sets the table's temperature to the schedule's at the current clock.
+    fn sync_tau(&mut self) {
+        if self.options.tau_scheduled() {
+            let tau = self.options.tau_at(self.tau, self.state.episodes);
+            if tau != self.table.tau() {
+                self.table.set_tau(tau);
+            }
+        }
     }
 
     /// The table.
@@ -158,9 +368,16 @@ impl Gaps {
         &mut self.visits
     }
 
+    /// A new IGAPS stage: same parameters, options and state, visits from zero.
+    pub(crate) fn next_stage(&mut self) {
+        self.visits.iter_mut().for_each(|v| *v = 0);
+    }
+
     /// Applies the update for the episode just run with global reward `reward`.
     pub fn update(&mut self, reward: f64) {
-        self.counts.apply(&mut self.table, self.alpha * reward, &mut self.visits);
+        let step = self.state.step(&self.options, self.alpha, reward);
+        self.counts.apply_normalized(&mut self.table, step, self.options.normalize, &mut self.visits);
+        self.sync_tau();
     }
 }
 
@@ -186,17 +403,67 @@ pub enum DgapsReward {
     Global,
 }
 
+/// Near-neighbour communication of distributed GAPS (all off by default):
+/// after an episode each module talks only with the modules touching it in
+/// the final configuration (the motion model's connectivity: 8-neighbours in
+/// `free`, 4-neighbours in `sliding`). Both use Metropolis weights
+/// `w_mn = 1 / (1 + max(deg m, deg n))`, which every pair of neighbours can
+/// compute from each other's degree, and whose repeated averaging converges
+/// to the plain mean over the robot.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Comm {
+    /// Rounds of gossip averaging of the local rewards before the update
+    /// (0 = off: each module its own `R_m`). Each round,
+    /// `r_m ← r_m + Σ_n w_mn (r_n − r_m)`; many rounds tend to the global `R`.
+    pub reward_rounds: u32,
+    /// Parameter mixing `μ ∈ [0, 1]` after the update (0 = off):
+    /// `θ_m ← θ_m + μ Σ_n w_mn (θ_n − θ_m)`, every row.
+    pub mix: f64,
+}
+
+impl Comm {
+    /// Whether any communication is on.
+    pub fn is_on(&self) -> bool {
+        self.reward_rounds > 0 || self.mix > 0.0
+    }
+}
+
+/// The Metropolis weights of the contact graph of `positions`: for each
+/// module, its neighbours and their weights.
+pub(crate) fn metropolis(positions: &[Pos], motion: MotionModel) -> Vec<Vec<(usize, f64)>> {
+    let n = positions.len();
+    let touch = |a: Pos, b: Pos| {
+        let (dx, dy) = ((a.x - b.x).abs(), (a.y - b.y).abs());
+        match motion {
+            MotionModel::Free => dx <= 1 && dy <= 1 && dx + dy > 0,
+            MotionModel::Sliding => dx + dy == 1,
+        }
+    };
+    let nbrs: Vec<Vec<usize>> =
+        (0..n).map(|m| (0..n).filter(|&k| k != m && touch(positions[m], positions[k])).collect()).collect();
+    (0..n)
+        .map(|m| nbrs[m].iter().map(|&k| (k, 1.0 / (1 + nbrs[m].len().max(nbrs[k].len())) as f64)).collect())
+        .collect()
+}
+
 /// Distributed GAPS: module `m` keeps its own table `θ_m` (across episodes,
 /// whatever its start cell), counts only its own experience and updates with
-/// its own reward `R_m`.
+/// its own reward `R_m`, with its own clock and baseline; optionally it talks
+/// with its neighbours ([`Comm`]).
 #[derive(Clone, Debug)]
 pub struct Dgaps {
     tables: Vec<BoltzmannTable>,
     counts: Vec<EpisodeCounts>,
     visits: Vec<Vec<u64>>,
     alpha: f64,
+    tau: f64,
     mask: Mask,
     reward: DgapsReward,
+    options: GapsOptions,
+    states: Vec<LearnerState>,
+    comm: Comm,
+    motion: MotionModel,
+    pending: Option<(f64, Vec<i32>)>,
 }
 
 impl Dgaps {
@@ -209,13 +476,73 @@ impl Dgaps {
     pub fn with_tables(tables: Vec<BoltzmannTable>, alpha: f64, mask: Mask) -> Dgaps {
         let counts = tables.iter().map(|t| EpisodeCounts::new(t.obs_size(), mask)).collect();
         let visits = tables.iter().map(|t| vec![0; t.obs_size()]).collect();
-        Dgaps { tables, counts, visits, alpha, mask, reward: DgapsReward::Local }
+        let states = vec![LearnerState::default(); tables.len()];
+        let tau = tables.first().map_or(1.0, |t| t.tau());
+        Dgaps {
+            tables,
+            counts,
+            visits,
+            alpha,
+            tau,
+            mask,
+            reward: DgapsReward::Local,
+            options: GapsOptions::default(),
+            states,
+            comm: Comm::default(),
+            motion: MotionModel::Free,
+            pending: None,
+        }
     }
 
     /// Chooses the reward the modules learn from (default [`DgapsReward::Local`]).
     pub fn with_reward(mut self, reward: DgapsReward) -> Dgaps {
         self.reward = reward;
         self
+    }
+
+    /// The same learners with the given options.
+    pub fn with_options(mut self, options: GapsOptions) -> Dgaps {
+        self.options = options;
+        self.sync_tau();
+        self
+    }
+
+    /// The same learners talking with their neighbours in a world of the
+    /// given motion model (whose connectivity says who touches whom). With
+    /// communication on, the update needs the final configuration: call
+    /// [`Dgaps::finish_episode`] after every episode (the [`crate::Trainer`] does).
+    pub fn with_comm(mut self, comm: Comm, motion: MotionModel) -> Dgaps {
+        self.comm = comm;
+        self.motion = motion;
+        self
+    }
+
+    /// The communication settings.
+    pub fn comm(&self) -> &Comm {
+        &self.comm
+    }
+
+    /// Every module's state beyond its table.
+    pub fn states(&self) -> &[LearnerState] {
+        &self.states
+    }
+
+    /// Restores the modules' states (resume).
+    pub fn set_states(&mut self, states: Vec<LearnerState>) {
+        assert_eq!(states.len(), self.tables.len(), "one state per module");
+        self.states = states;
+        self.sync_tau();
+    }
+
+    fn sync_tau(&mut self) {
+        if self.options.tau_scheduled() {
+            for (t, s) in self.tables.iter_mut().zip(&self.states) {
+                let tau = self.options.tau_at(self.tau, s.episodes);
+                if tau != t.tau() {
+                    t.set_tau(tau);
+                }
+            }
+        }
     }
 
     /// The tables, by module id.
@@ -238,14 +565,71 @@ impl Dgaps {
         &mut self.visits
     }
 
-    /// Applies every module's update for the episode just run.
+    /// Applies every module's update for the episode just run (without communication).
     pub fn update(&mut self, reward: f64, local_rewards: &[i32]) {
-        for m in 0..self.tables.len() {
-            let r = match self.reward {
+        let rewards: Vec<f64> = (0..self.tables.len())
+            .map(|m| match self.reward {
                 DgapsReward::Local => local_rewards[m] as f64,
                 DgapsReward::Global => reward,
-            };
-            self.counts[m].apply(&mut self.tables[m], self.alpha * r, &mut self.visits[m]);
+            })
+            .collect();
+        self.apply(&rewards);
+    }
+
+    fn apply(&mut self, rewards: &[f64]) {
+        for m in 0..self.tables.len() {
+            let step = self.states[m].step(&self.options, self.alpha, rewards[m]);
+            self.counts[m].apply_normalized(&mut self.tables[m], step, self.options.normalize, &mut self.visits[m]);
+        }
+        self.sync_tau();
+    }
+
+    /// With communication on: the update of the episode just run, after its
+    /// neighbours' exchanges in `world`'s final configuration. Does nothing
+    /// if no update is pending (communication off, or already done).
+    pub fn finish_episode(&mut self, world: &World) {
+        let Some((reward, local)) = self.pending.take() else { return };
+        let w = metropolis(world.positions(), self.motion);
+        let mut r: Vec<f64> = (0..self.tables.len())
+            .map(|m| match self.reward {
+                DgapsReward::Local => local[m] as f64,
+                DgapsReward::Global => reward,
+            })
+            .collect();
+        for _ in 0..self.comm.reward_rounds {
+            let prev = r.clone();
+            for m in 0..r.len() {
+                for &(k, wk) in &w[m] {
+                    r[m] += wk * (prev[k] - prev[m]);
+                }
+            }
+        }
+        self.apply(&r);
+        if self.comm.mix > 0.0 {
+            let mu = self.comm.mix;
+            let snapshot: Vec<Vec<[f64; NUM_ACTIONS]>> = self.tables.iter().map(|t| t.theta().to_vec()).collect();
+            for m in 0..self.tables.len() {
+                if w[m].is_empty() {
+                    continue;
+                }
+                for o in 0..snapshot[m].len() {
+                    let own = &snapshot[m][o];
+                    let mut row = *own;
+                    let mut changed = false;
+                    for &(k, wk) in &w[m] {
+                        let other = &snapshot[k][o];
+                        if other != own {
+                            changed = true;
+                            for a in 0..NUM_ACTIONS {
+                                row[a] += mu * wk * (other[a] - own[a]);
+                            }
+                        }
+                    }
+                    if changed {
+                        self.tables[m].set_row(o, row);
+                    }
+                }
+            }
         }
     }
 }
@@ -258,6 +642,42 @@ impl Controller for Dgaps {
     }
 
     fn end_episode(&mut self, outcome: &EpisodeOutcome<'_>) {
-        self.update(outcome.reward, outcome.local_rewards);
+        if self.comm.is_on() {
+            self.pending = Some((outcome.reward, outcome.local_rewards.to_vec()));
+        } else {
+            self.update(outcome.reward, outcome.local_rewards);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use modlearn_sim::default_shape;
+
+    /// Metropolis weights are symmetric and leave a non-negative self weight,
+    /// so repeated gossip converges to the plain mean over the robot.
+    #[test]
+    fn gossip_converges_to_the_mean() {
+        for motion in [MotionModel::Free, MotionModel::Sliding] {
+            let cells = default_shape(9, Pos::new(0, 0));
+            let w = metropolis(&cells, motion);
+            for (m, nbrs) in w.iter().enumerate() {
+                assert!(nbrs.iter().map(|x| x.1).sum::<f64>() < 1.0);
+                for &(k, wk) in nbrs {
+                    assert!(w[k].iter().any(|&(j, wj)| j == m && wj == wk), "asymmetric");
+                }
+            }
+            let mut r: Vec<f64> = (0..9).map(|m| m as f64).collect();
+            for _ in 0..200 {
+                let prev = r.clone();
+                for m in 0..9 {
+                    for &(k, wk) in &w[m] {
+                        r[m] += wk * (prev[k] - prev[m]);
+                    }
+                }
+            }
+            assert!(r.iter().all(|x| (x - 4.0).abs() < 1e-9), "{motion:?}: {r:?}");
+        }
     }
 }

@@ -53,12 +53,16 @@ mod qlearn;
 mod rules;
 mod trainer;
 
-pub use config::{Algo, ConvergenceConfig, DEFAULT_ALPHA, DEFAULT_STAGE_BUDGET, LearnConfig, ShapeSpec, WorldSpec};
+pub use config::{
+    Algo, BEST_ALPHA, BEST_ALPHA_DECAY, BEST_BASELINE, BEST_DGAPS_ALPHA, BEST_SHARE_PARAMS, BEST_SHARE_REWARD,
+    BEST_TAU_EPISODES, BEST_TAU_START, ConvergenceConfig, DEFAULT_ALPHA, DEFAULT_STAGE_BUDGET, LearnConfig, Preset,
+    ShapeSpec, WorldSpec,
+};
 pub use convergence::{
     Convergence, ConvergenceParams, ConvergenceReport, block_means, convergence, is_plateau, plateau_at_end,
 };
 pub use error::LearnError;
-pub use gaps::{Dgaps, DgapsReward, Gaps};
+pub use gaps::{Baseline, Comm, Dgaps, DgapsReward, Gaps, GapsOptions, LearnerState, Normalize, REFERENCE_VISITS};
 pub use policy::{BoltzmannTable, Mask, softmax};
 pub use policy_file::{EvalMode, POLICY_FORMAT, POLICY_VERSION, PolicyController, PolicyFile, PolicyTable, TableKind};
 pub use qlearn::{Exploration, QLearning, QParams};

@@ -139,6 +139,14 @@ impl BoltzmannTable {
         self.tau
     }
 
+    /// Changes the temperature (a temperature schedule); every row's cache
+    /// is recomputed at its next use.
+    pub fn set_tau(&mut self, tau: f64) {
+        self.tau = tau;
+        self.inv_tau = 1.0 / tau;
+        self.dirty.iter_mut().for_each(|d| *d = true);
+    }
+
     /// All parameters, row by row.
     pub fn theta(&self) -> &[[f64; NUM_ACTIONS]] {
         &self.theta

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::{Algo, LearnConfig, WorldSpec};
 use crate::convergence::{Convergence, ConvergenceParams, ConvergenceReport, block_means, convergence, plateau_at_end};
 use crate::error::LearnError;
-use crate::gaps::{Dgaps, Gaps};
+use crate::gaps::{Baseline, Dgaps, Gaps, LearnerState};
 use crate::policy::BoltzmannTable;
 use crate::policy_file::{POLICY_FORMAT, POLICY_VERSION, PolicyFile, PolicyTable, TableKind};
 use crate::qlearn::QLearning;
@@ -120,6 +120,19 @@ pub struct Checkpoint {
     pub stages: Vec<StageReport>,
     /// Whether IGAPS has finished its last stage.
     pub finished: bool,
+    /// Each table's learner state beyond the table, as
+    /// `[episodes, baseline mean as f64::to_bits, baseline count]` (empty in
+    /// checkpoints written before the state existed: a fresh state).
+    #[serde(default)]
+    pub learner_states: Vec<[u64; 3]>,
+}
+
+fn state_bits(s: &LearnerState) -> [u64; 3] {
+    [s.episodes, s.baseline.mean.to_bits(), s.baseline.count]
+}
+
+fn state_from_bits(b: &[u64; 3]) -> LearnerState {
+    LearnerState { episodes: b[0], baseline: Baseline { mean: f64::from_bits(b[1]), count: b[2] } }
 }
 
 /// The `format` tag of a [`Checkpoint`].
@@ -139,12 +152,16 @@ impl Trainer {
         let params = config.convergence.resolve(spec.config.turns);
         let obs = spec.config.observation.size();
         let (world, learner, igaps) = match config.algo {
-            Algo::Gaps => {
-                (spec.build(None)?, Learner::Gaps(Gaps::new(obs, config.alpha, config.tau, config.mask)), None)
-            }
-            Algo::Dgaps => {
-                (spec.build(None)?, Learner::Dgaps(Dgaps::new(n, obs, config.alpha, config.tau, config.mask)), None)
-            }
+            Algo::Gaps => (spec.build(None)?, Learner::Gaps(new_gaps(obs, config)), None),
+            Algo::Dgaps => (
+                spec.build(None)?,
+                Learner::Dgaps(
+                    Dgaps::new(n, obs, config.alpha, config.tau, config.mask)
+                        .with_options(config.gaps_options())
+                        .with_comm(config.comm(), spec.config.motion),
+                ),
+                None,
+            ),
             Algo::QLearning => {
                 (spec.build(None)?, Learner::Q(QLearning::new(n, obs, config.q, config.tau, config.mask)), None)
             }
@@ -157,7 +174,7 @@ impl Trainer {
                 let world = spec.build(Some(schedule[0]))?;
                 let stage = new_stage(schedule[0], 0);
                 let igaps = Igaps { schedule, stages: vec![stage], block_means: Vec::new(), finished: false };
-                (world, Learner::Gaps(Gaps::new(obs, config.alpha, config.tau, config.mask)), Some(igaps))
+                (world, Learner::Gaps(new_gaps(obs, config)), Some(igaps))
             }
         };
         Ok(Trainer {
@@ -245,7 +262,11 @@ impl Trainer {
     fn episode(&mut self) -> Progress {
         let summary = match &mut self.learner {
             Learner::Gaps(l) => self.world.run_episode(l, &mut self.rng, &mut ()),
-            Learner::Dgaps(l) => self.world.run_episode(l, &mut self.rng, &mut ()),
+            Learner::Dgaps(l) => {
+                let summary = self.world.run_episode(l, &mut self.rng, &mut ());
+                l.finish_episode(&self.world);
+                summary
+            }
             Learner::Q(l) => self.world.run_episode(l, &mut self.rng, &mut ()),
         };
         let modules = self.world.len();
@@ -296,8 +317,7 @@ impl Trainer {
             // The world was built once in `new`, so this cannot fail.
             self.world = self.spec.build(Some(modules)).expect("stage world");
             if let Learner::Gaps(l) = &mut self.learner {
-                let table = std::mem::replace(l, Gaps::new(0, 1.0, 1.0, self.config.mask)).into_table();
-                *l = Gaps::with_table(table, self.config.alpha, self.config.mask);
+                l.next_stage();
             }
         }
     }
@@ -358,11 +378,29 @@ impl Trainer {
             algo: self.config.algo,
             observation,
             obs_size: observation.size(),
-            tau: self.config.tau,
+            tau: self.current_tau(),
             mask: self.config.mask,
             kind,
             modules: self.world.len(),
             tables,
+        }
+    }
+
+    /// The temperature the learned table(s) are at now (the final `τ` unless
+    /// a temperature schedule is still running).
+    fn current_tau(&self) -> f64 {
+        match &self.learner {
+            Learner::Gaps(l) => l.table().tau(),
+            Learner::Dgaps(l) => l.tables().first().map_or(self.config.tau, |t| t.tau()),
+            Learner::Q(_) => self.config.tau,
+        }
+    }
+
+    fn learner_states(&self) -> Vec<[u64; 3]> {
+        match &self.learner {
+            Learner::Gaps(l) => vec![state_bits(&l.state())],
+            Learner::Dgaps(l) => l.states().iter().map(state_bits).collect(),
+            Learner::Q(_) => Vec::new(),
         }
     }
 
@@ -395,6 +433,7 @@ impl Trainer {
             visits: visits.iter().map(|v| v.to_vec()).collect(),
             stages: self.stages().to_vec(),
             finished: self.is_finished(),
+            learner_states: self.learner_states(),
         }
     }
 
@@ -444,18 +483,32 @@ impl Trainer {
         t.rng = c.rng;
         t.rewards = c.reward_bits.iter().map(|&b| f64::from_bits(b)).collect();
         t.actions = c.actions;
+        let states: Vec<LearnerState> = c.learner_states.iter().map(state_from_bits).collect();
+        let per_table_states = config.algo != Algo::QLearning;
+        if per_table_states && !states.is_empty() && states.len() != expected_tables {
+            return Err(bad(format!("{} learner states, expected {expected_tables}", states.len())));
+        }
+        if states.iter().any(|s| !s.baseline.mean.is_finite()) {
+            return Err(bad("a baseline is not finite"));
+        }
         let mut tables = tables.into_iter();
         let mut visits = c.visits.into_iter();
         match &mut t.learner {
             Learner::Gaps(l) => {
                 let table = BoltzmannTable::from_theta(tables.next().unwrap_or_default(), config.tau);
-                *l = Gaps::with_table(table, config.alpha, config.mask);
+                *l = Gaps::with_table(table, config.alpha, config.mask).with_options(config.gaps_options());
                 *l.visits_mut() = visits.next().unwrap_or_default();
+                l.set_state(states.first().copied().unwrap_or_default());
             }
             Learner::Dgaps(l) => {
                 let ts = tables.map(|th| BoltzmannTable::from_theta(th, config.tau)).collect();
-                *l = Dgaps::with_tables(ts, config.alpha, config.mask);
+                *l = Dgaps::with_tables(ts, config.alpha, config.mask)
+                    .with_options(config.gaps_options())
+                    .with_comm(config.comm(), spec.config.motion);
                 *l.visits_mut() = visits.collect();
+                if !states.is_empty() {
+                    l.set_states(states);
+                }
             }
             Learner::Q(l) => {
                 *l = QLearning::with_tables(tables.collect(), config.q, config.tau, config.mask);
@@ -499,6 +552,10 @@ impl Trainer {
     }
 }
 
+fn new_gaps(obs: usize, config: &LearnConfig) -> Gaps {
+    Gaps::new(obs, config.alpha, config.tau, config.mask).with_options(config.gaps_options())
+}
+
 fn new_stage(modules: usize, start_episode: u64) -> StageReport {
     StageReport {
         modules,
@@ -528,6 +585,9 @@ fn same_config(a: &LearnConfig, b: &LearnConfig) -> bool {
     fix(a.q.alpha, &mut b.q.alpha);
     fix(a.q.gamma, &mut b.q.gamma);
     fix(a.q.epsilon, &mut b.q.epsilon);
+    fix(a.baseline, &mut b.baseline);
+    fix(a.tau_start, &mut b.tau_start);
+    fix(a.share_params, &mut b.share_params);
     if let (Some(x), Some(y)) = (a.convergence.epsilon, b.convergence.epsilon.as_mut()) {
         fix(x, y);
     }

@@ -65,13 +65,14 @@ impl Controller for RuleTable {
 
 /// A 3×3 picture of an observation: the module in the centre (`@`), its
 /// neighbours as `o` module, `#` obstacle or ground, `.` empty (binary mode
-/// writes any occupied cell as `o`), and optionally the action's arrow in the
+/// cannot tell them apart and writes any occupied cell as `x`), and optionally the action's arrow in the
 /// centre instead of `@`.
 pub fn observation_picture(o: Observation, mode: ObservationMode, action: Option<Action>) -> [String; 3] {
     let d = o.digits(mode);
-    let ch = |i: usize| match d[i] {
-        0 => '.',
-        1 => 'o',
+    let ch = |i: usize| match (d[i], mode) {
+        (0, _) => '.',
+        (_, ObservationMode::Binary) => 'x',
+        (1, _) => 'o',
         _ => '#',
     };
     let centre = action.map(|a| a.arrow()).unwrap_or('@');

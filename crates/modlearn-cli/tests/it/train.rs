@@ -144,7 +144,7 @@ fn config_file_is_read_and_flags_override_it() {
 #[test]
 fn ctrl_c_writes_a_checkpoint_and_the_run_resumes() {
     let dir = temp_dir("sigint");
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_modlearn"))
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_modlearn"))
         .args(["train", "--modules", "3", "--turns", "10", "--episodes", "50000000", "--checkpoint-every", "100", "-q"])
         .args(["--out", p(&dir)])
         .stdout(std::process::Stdio::null())

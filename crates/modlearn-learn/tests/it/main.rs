@@ -3,6 +3,7 @@
 
 mod equivalence;
 mod gaps_update;
+mod ingredients;
 mod masked_gradient;
 mod softmax;
 mod trainer;

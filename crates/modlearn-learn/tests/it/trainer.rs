@@ -1,8 +1,8 @@
 //! The training driver: determinism, resume, IGAPS stages, policies, bad input.
 
 use modlearn_learn::{
-    Algo, Checkpoint, Convergence, EvalMode, Exploration, LearnConfig, LearnError, Mask, PolicyFile, ShapeSpec,
-    Trainer, WorldSpec, extract_rules, rules_to_table,
+    Algo, Checkpoint, Convergence, EvalMode, Exploration, LearnConfig, LearnError, Mask, Normalize, PolicyFile, Preset,
+    ShapeSpec, Trainer, WorldSpec, extract_rules, rules_to_table,
 };
 use modlearn_sim::{ObservationMode, Pos, WorldConfig, rng_from_seed};
 
@@ -29,6 +29,34 @@ fn all_configs() -> Vec<LearnConfig> {
     let mut qb = config(Algo::QLearning);
     qb.q.exploration = Exploration::Boltzmann;
     vec![config(Algo::Gaps), masked, config(Algo::Dgaps), config(Algo::QLearning), qb, igaps_config()]
+        .into_iter()
+        .chain(ingredient_configs())
+        .collect()
+}
+
+/// Every ingredient on: the presets, with the temperature schedule ending
+/// inside the run, plus the ingredients the presets leave out.
+fn ingredient_configs() -> Vec<LearnConfig> {
+    let mut out = Vec::new();
+    for algo in [Algo::Gaps, Algo::Dgaps, Algo::Igaps] {
+        let mut c = LearnConfig::preset(Preset::Best, algo);
+        c.tau_episodes = 400;
+        c.alpha_decay = 200;
+        c.normalize = Normalize::Row;
+        if algo == Algo::Igaps {
+            let i = igaps_config();
+            c.schedule = i.schedule;
+            c.stage_budget = i.stage_budget;
+            c.convergence = i.convergence;
+        }
+        out.push(c);
+    }
+    let mut d = LearnConfig::preset(Preset::Best, Algo::Dgaps);
+    d.mask = Mask::None;
+    d.normalize = Normalize::Episode;
+    d.share_reward = 0;
+    out.push(d);
+    out
 }
 
 /// Stop after `cut` episodes, round-trip the checkpoint through JSON, resume,
