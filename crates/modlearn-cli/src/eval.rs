@@ -17,9 +17,13 @@ pub struct EvalArgs {
     /// The policy file (`policy.json` of a `modlearn train` output folder)
     #[arg(long, value_name = "FILE")]
     pub policy: PathBuf,
-    /// Act by argmax θ instead of sampling the Boltzmann distribution
-    #[arg(long)]
+    /// Act by argmax θ (or Q) [default for Q-learning policies, whose training
+    /// behaviour, ε-greedy, is not the Boltzmann distribution]
+    #[arg(long, conflicts_with = "sample")]
     pub greedy: bool,
+    /// Sample the Boltzmann distribution at the policy's τ [default for GAPS, DGAPS, IGAPS]
+    #[arg(long)]
+    pub sample: bool,
     /// Number of episodes K
     #[arg(long, short = 'k', default_value_t = 1000)]
     pub episodes: usize,
@@ -34,19 +38,26 @@ pub struct EvalArgs {
 pub fn main(args: EvalArgs) -> Result<()> {
     anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
     let policy = load_policy(&args.policy)?;
+    // The world defaults to the one the policy was trained in.
     let mut world_args = args.world.clone();
-    if world_args.observation.is_none() {
-        world_args.observation = Some(policy.observation);
+    world_args.observation = world_args.observation.or(Some(policy.observation));
+    if let Some(t) = policy.trained_in {
+        world_args.motion = world_args.motion.or(Some(t.motion));
+        world_args.turns = world_args.turns.or(Some(t.turns));
+    }
+    if policy.per_module() && world_args.scenario.is_none() {
+        world_args.modules = world_args.modules.or(Some(policy.modules));
     }
     let resolved = world_args.resolve()?;
     let mut world = resolved.world()?;
-    let mode = if args.greedy { EvalMode::Greedy } else { EvalMode::Stochastic };
+    let greedy = args.greedy || (policy.kind == modlearn_learn::TableKind::QValues && !args.sample);
+    let mode = if greedy { EvalMode::Greedy } else { EvalMode::Stochastic };
     let mut ctrl = policy.controller(&world, mode)?;
     let mut rng = rng_from_seed(args.seed);
     let started = std::time::Instant::now();
     let rewards: Vec<f64> =
         (0..args.episodes).map(|_| world.run_episode(&mut ctrl, &mut rng, &mut ()).reward).collect();
-    let name = format!("{}{}", if args.greedy { "greedy:" } else { "policy:" }, args.policy.display());
+    let name = format!("{}{}", if greedy { "greedy:" } else { "policy:" }, args.policy.display());
     let run = RunArgs {
         world: args.world,
         episodes: args.episodes,

@@ -209,6 +209,11 @@ pub struct TrainFile {
     pub world: WorldSection,
     pub learn: LearnConfig,
     pub run: RunSection,
+    /// The exact world of a written `config.toml`. Accepted so that a run's
+    /// config can be given back to `--config`; the world is rebuilt from
+    /// `[world]`, which is what a user edits.
+    #[serde(skip_serializing)]
+    pub spec: Option<toml::Value>,
 }
 
 /// The resolved configuration written to `DIR/config.toml`: every value, with
@@ -237,6 +242,45 @@ pub fn load_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
 }
 
 impl TrainArgs {
+    /// The flags that change what is trained (all but --threads, --quiet and --resume).
+    fn settings_given(&self) -> Vec<&'static str> {
+        let w = &self.world;
+        let flags = [
+            ("--modules", w.modules.is_some()),
+            ("--turns", w.turns.is_some()),
+            ("--motion", w.motion.is_some()),
+            ("--order", w.order.is_some()),
+            ("--observation", w.observation.is_some()),
+            ("--ground", w.ground.is_some()),
+            ("--scenario", w.scenario.is_some()),
+            ("--algo", self.algo.is_some()),
+            ("--episodes", self.episodes.is_some()),
+            ("--preset", self.preset.is_some()),
+            ("--alpha", self.alpha.is_some()),
+            ("--tau", self.tau.is_some()),
+            ("--mask", self.mask.is_some()),
+            ("--baseline", self.baseline.is_some()),
+            ("--alpha-decay", self.alpha_decay.is_some()),
+            ("--tau-start", self.tau_start.is_some()),
+            ("--tau-episodes", self.tau_episodes.is_some()),
+            ("--normalize", self.normalize.is_some()),
+            ("--share-reward", self.share_reward.is_some()),
+            ("--share-params", self.share_params.is_some()),
+            ("--epsilon", self.epsilon.is_some()),
+            ("--gamma", self.gamma.is_some()),
+            ("--q-alpha", self.q_alpha.is_some()),
+            ("--exploration", self.exploration.is_some()),
+            ("--schedule", self.schedule.is_some()),
+            ("--stage-budget", self.stage_budget.is_some()),
+            ("--block", self.block.is_some()),
+            ("--seed", self.seed.is_some()),
+            ("--seeds", self.seeds.is_some()),
+            ("--checkpoint-every", self.checkpoint_every.is_some()),
+            ("--shard", self.shard.is_some()),
+        ];
+        flags.iter().filter(|f| f.1).map(|f| f.0).collect()
+    }
+
     /// Flags over file over defaults, then every default made explicit.
     pub fn resolve(&self) -> Result<ResolvedTrain> {
         let mut file: TrainFile = match &self.config {
@@ -263,9 +307,17 @@ impl TrainArgs {
             order: w.order.or(fw.order),
             observation: w.observation.or(fw.observation),
             ground: w.ground.or(fw.ground),
-            scenario: w.scenario.clone().or(fw.scenario.clone()),
+            // A scenario named in a config file is relative to that file's folder.
+            scenario: w.scenario.clone().or(fw.scenario.as_ref().map(|sc| match &self.config {
+                Some(cfg) if sc.is_relative() => cfg.parent().unwrap_or(Path::new("")).join(sc),
+                _ => sc.clone(),
+            })),
         };
-        let resolved = world_args.resolve()?;
+        let from = |what: &str| match &self.config {
+            Some(p) => format!("{what} (flags, then {})", p.display()),
+            None => what.to_string(),
+        };
+        let resolved = world_args.resolve().with_context(|| from("in the world settings"))?;
         let l = &mut file.learn;
         if let Some(v) = self.algo {
             l.algo = v;
@@ -354,7 +406,7 @@ impl TrainArgs {
         if l.algo == Algo::Igaps {
             l.schedule = Some(l.schedule_for(n));
         }
-        l.validate(n, turns)?;
+        l.validate(n, turns).with_context(|| from("in the learning settings"))?;
         let is_default_shape = world_args.scenario.is_none() || world_args.modules.is_some();
         let spec = WorldSpec {
             config: resolved.config,
@@ -535,7 +587,7 @@ pub fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
         bar.set_draw_target(ProgressDrawTarget::hidden());
     }
     bar.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} episodes ({per_sec}, eta {eta}) {msg}")
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {human_pos}/{human_len} episodes (eta {eta}) {msg}")
             .expect("template")
             .progress_chars("=> "),
     );
@@ -545,8 +597,19 @@ pub fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
 pub fn main(args: TrainArgs) -> Result<()> {
     let (cfg, dir) = match &args.resume {
         Some(dir) => {
-            let cfg: ResolvedTrain = load_toml(&dir.join("config.toml"))
+            let given = args.settings_given();
+            if !given.is_empty() {
+                bail!(
+                    "--resume continues the run exactly as it was configured; it takes no {} (only --threads and --quiet)",
+                    given.join(", ")
+                );
+            }
+            let mut cfg: ResolvedTrain = load_toml(&dir.join("config.toml"))
                 .with_context(|| format!("{} holds no run to resume", dir.display()))?;
+            if let Some(t) = args.threads {
+                // The thread count never changes results.
+                cfg.run.threads = t;
+            }
             (cfg, dir.clone())
         }
         None => {

@@ -64,7 +64,9 @@ pub use convergence::{
 pub use error::LearnError;
 pub use gaps::{Baseline, Comm, Dgaps, DgapsReward, Gaps, GapsOptions, LearnerState, Normalize, REFERENCE_VISITS};
 pub use policy::{BoltzmannTable, Mask, softmax};
-pub use policy_file::{EvalMode, POLICY_FORMAT, POLICY_VERSION, PolicyController, PolicyFile, PolicyTable, TableKind};
+pub use policy_file::{
+    EvalMode, POLICY_FORMAT, POLICY_VERSION, PolicyController, PolicyFile, PolicyTable, TableKind, TrainedIn,
+};
 pub use qlearn::{Exploration, QLearning, QParams};
 pub use rules::{ExtractedRule, extract_rules, rules_to_table};
 pub use trainer::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, Checkpoint, Progress, StageReport, Trainer};

@@ -221,12 +221,12 @@ impl BoltzmannTable {
         (Action::ALL[pick_probabilities(&p, u)], p)
     }
 
-    /// The action of largest `θ[o][·]` (ties: the lowest index).
+    /// The action of largest `θ[o][·]` (ties: NOP if it is among them, else the lowest index).
     pub fn greedy(&self, o: usize) -> Action {
         Action::ALL[argmax(&self.theta[o], ActionSet::ALL)]
     }
 
-    /// The legal action of largest `θ[o][·]` (ties: the lowest index).
+    /// The legal action of largest `θ[o][·]` (ties: NOP if it is among them, else the lowest index).
     pub fn greedy_masked(&self, o: usize, legal: ActionSet) -> Action {
         Action::ALL[argmax(&self.theta[o], legal)]
     }
@@ -360,7 +360,7 @@ pub(crate) fn pick_probabilities(p: &[f64; NUM_ACTIONS], u: f64) -> usize {
     last
 }
 
-/// Index of the largest value among `allowed` (ties: the lowest index).
+/// Index of the largest value among `allowed` (ties: NOP if it is among them, else the lowest index).
 pub(crate) fn argmax(v: &[f64; NUM_ACTIONS], allowed: ActionSet) -> usize {
     let mut best = Action::Nop.index();
     let mut best_v = f64::NEG_INFINITY;
@@ -369,6 +369,11 @@ pub(crate) fn argmax(v: &[f64; NUM_ACTIONS], allowed: ActionSet) -> usize {
             best = a;
             best_v = v[a];
         }
+    }
+    // A tie that includes NOP (e.g. a row never updated) does nothing rather
+    // than move north: the neutral choice.
+    if allowed.contains(Action::Nop) && v[Action::Nop.index()] == best_v {
+        return Action::Nop.index();
     }
     best
 }

@@ -55,6 +55,19 @@ pub struct PolicyFile {
     pub modules: usize,
     /// The tables.
     pub tables: Vec<PolicyTable>,
+    /// The world it was trained in (motion model and `T`), so that an
+    /// evaluation can default to it; absent in files of older versions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trained_in: Option<TrainedIn>,
+}
+
+/// The world settings a policy was trained in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TrainedIn {
+    /// The motion model.
+    pub motion: modlearn_sim::MotionModel,
+    /// Turns per episode.
+    pub turns: u32,
 }
 
 /// How a policy is evaluated.
@@ -63,7 +76,7 @@ pub enum EvalMode {
     /// Sample the Boltzmann distribution (masked if the policy is).
     #[default]
     Stochastic,
-    /// Always the action of largest value (legal, if masked; ties: lowest index).
+    /// Always the action of largest value (legal, if masked; ties: NOP if it is among them, else the lowest index).
     Greedy,
 }
 

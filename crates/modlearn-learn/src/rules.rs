@@ -12,7 +12,7 @@ use crate::policy_file::PolicyFile;
 pub struct ExtractedRule {
     /// The observation.
     pub observation: Observation,
-    /// `argmax_a θ[o][a]` (ties: the lowest index).
+    /// `argmax_a θ[o][a]` (ties: NOP if it is among them, else the lowest index).
     pub action: Action,
     /// `π(action|o)` under the unmasked Boltzmann policy at the file's `τ`.
     pub probability: f64,

@@ -383,6 +383,10 @@ impl Trainer {
             kind,
             modules: self.world.len(),
             tables,
+            trained_in: Some(crate::policy_file::TrainedIn {
+                motion: self.spec.config.motion,
+                turns: self.spec.config.turns,
+            }),
         }
     }
 

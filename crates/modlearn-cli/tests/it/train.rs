@@ -173,3 +173,53 @@ fn ctrl_c_writes_a_checkpoint_and_the_run_resumes() {
     assert_eq!(out.status.code(), Some(130));
     assert!(episodes(&ck) >= before + 300, "the resumed run went on from its checkpoint");
 }
+
+#[test]
+fn a_written_config_trains_again_and_resume_takes_no_settings() {
+    let base = temp_dir("roundtrip");
+    let (a, b) = (base.join("a"), base.join("b"));
+    ok(&["train", "--episodes", "300", "--modules", "4", "--alpha", "0.01", "-q", "--out", p(&a)]);
+    ok(&["train", "--config", p(&a.join("config.toml")), "-q", "--out", p(&b)]);
+    assert_eq!(summary_without_timing(&a), summary_without_timing(&b));
+    let err = fails(&["train", "--resume", p(&a), "--episodes", "999"]);
+    assert!(err.contains("--episodes"), "{err}");
+    ok(&["train", "--resume", p(&a), "--threads", "1", "-q"]);
+}
+
+#[test]
+fn a_scenario_in_a_config_file_is_found_beside_it() {
+    let base = temp_dir("scenario-rel");
+    std::fs::create_dir_all(base.join("sub")).unwrap();
+    std::fs::write(base.join("sub/course.txt"), "modules = 4\n......#.\n").unwrap();
+    std::fs::write(base.join("sub/c.toml"), "[world]\nscenario = \"course.txt\"\n[run]\nepisodes = 100\n").unwrap();
+    ok(&["train", "--config", p(&base.join("sub/c.toml")), "-q", "--out", p(&base.join("out"))]);
+    let written = std::fs::read_to_string(base.join("out/config.toml")).unwrap();
+    assert!(written.contains("observation = \"ternary\""), "{written}");
+}
+
+#[test]
+fn eval_defaults_to_the_world_the_policy_was_trained_in() {
+    let dir = temp_dir("evalworld");
+    ok(&[
+        "train",
+        "--algo",
+        "dgaps",
+        "--modules",
+        "6",
+        "--turns",
+        "20",
+        "--motion",
+        "sliding",
+        "--episodes",
+        "200",
+        "-q",
+        "--out",
+        p(&dir),
+    ]);
+    let v: Value =
+        serde_json::from_str(&ok(&["eval", "--policy", p(&dir.join("policy.json")), "--episodes", "10", "--json"]))
+            .unwrap();
+    assert_eq!(v["modules"], 6);
+    assert_eq!(v["turns"], 20);
+    assert_eq!(v["motion"], "sliding");
+}
