@@ -243,10 +243,100 @@ fn gait_rewards(ctx: &Ctx, gait: Gait, motion: MotionModel, modules: usize, turn
     Ok(ctx.evaluate(&mut world, &mut table, 1, ctx.profile.eval_episodes))
 }
 
+/// Figure 2 for one motion model: GAPS from θ = 0 at 2, 3, 4, 6 and 9 modules
+/// against the IGAPS stage of that size; returns the sentence comparing them.
+fn figure_two(ctx: &mut Ctx, table: &TableOne, seeds: u64) -> Result<String> {
+    let tag = table.motion.name();
+    let out = ctx.out.clone();
+    let data = |name: &str| out.join("data").join(name);
+    let plots = |name: &str| out.join("plots").join(name);
+    let mut fig2 = String::from(
+        "modules,gaps_converged,gaps_seeds,gaps_mean,gaps_std,incremental_converged,incremental_mean,incremental_std\n",
+    );
+    let mut zero = Vec::new();
+    let mut incr = Vec::new();
+    for n in [2usize, 3, 4, 6, 9] {
+        let runs = if n == 9 {
+            table.gaps.clone()
+        } else {
+            ctx.train(
+                &format!("{tag}-gaps-{n}"),
+                &world_spec(table.motion, n, 50),
+                &LearnConfig::default(),
+                seeds,
+                ctx.profile.small_episodes,
+            )?
+        };
+        let s = learner_stats(&runs);
+        let (ic, im, is, _, _) = stage_stats(&table.igaps, n);
+        let _ = writeln!(
+            fig2,
+            "{n},{},{},{},{},{ic},{},{}",
+            s.converged,
+            s.seeds,
+            csv_num(s.conv_mean),
+            csv_num(s.conv_std),
+            csv_num(im),
+            csv_num(is)
+        );
+        zero.push((n as f64, s.conv_mean, s.conv_std));
+        incr.push((n as f64, im, is));
+    }
+    write_atomic(&data(&format!("fig2_convergence_vs_modules_{tag}.csv")), fig2.as_bytes())?;
+    let note;
+    {
+        let both: Vec<(f64, f64, f64)> = zero
+            .iter()
+            .zip(&incr)
+            .filter(|(z, i)| z.1.is_finite() && i.1.is_finite())
+            .map(|(z, i)| (z.0, z.1, i.1))
+            .collect();
+        let faster = both.iter().filter(|b| b.2 < b.1).count();
+        let ratio = mean_of(both.iter().map(|b| b.1 / b.2.max(1.0)));
+        let missing: Vec<String> = zero.iter().filter(|z| !z.1.is_finite()).map(|z| format!("{}", z.0)).collect();
+        note = format!(
+            "Where both converged ({} of 5 sizes), the incremental stage needed fewer episodes than GAPS from zero at {} (on average {:.1}× fewer){}. {}",
+            both.len(),
+            faster,
+            ratio,
+            if missing.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    "; GAPS from zero converged in no seed at {} modules (left out of the plot)",
+                    missing.join(", ")
+                )
+            },
+            if !both.is_empty() && faster == both.len() {
+                "This agrees with the paper's claim."
+            } else {
+                "This does not fully agree with the paper's claim."
+            }
+        );
+    }
+    crate::plot::write(
+        &Plot {
+            title: &format!("Figure 2: episodes to convergence ({tag}, T = 50)"),
+            x_label: "modules",
+            y_label: "episodes to convergence",
+            series: vec![
+                Series { name: "GAPS from θ = 0".into(), points: zero },
+                Series { name: "incremental (IGAPS stage)".into(), points: incr },
+            ],
+            log_y: true,
+            legend: SeriesLabelPosition::UpperLeft,
+        },
+        &plots(&format!("fig2_convergence_vs_modules_{tag}")),
+    )?;
+
+    Ok(note)
+}
+
 /// Sentences comparing our figures with the paper's claims, computed from the data.
 #[derive(Default)]
 struct Notes {
     fig2: String,
+    fig2_sliding: String,
     fig3: String,
     fig4: String,
     vc: String,
@@ -259,6 +349,7 @@ fn mean_of(xs: impl Iterator<Item = f64>) -> f64 {
 
 /// Everything Table I needs, for one motion model.
 struct TableOne {
+    motion: MotionModel,
     turns: u32,
     shape: Vec<f64>,
     fast: Vec<f64>,
@@ -305,7 +396,7 @@ fn table_one(ctx: &mut Ctx, motion: MotionModel, seeds: u64) -> Result<TableOne>
     let best = |algo| modlearn_learn::LearnConfig::preset(modlearn_learn::Preset::Best, algo);
     let gaps_best = ctx.train(&format!("{tag}-gaps-best-9"), &spec, &best(Algo::Gaps), seeds, p.episodes)?;
     let dgaps_best = ctx.train(&format!("{tag}-dgaps-best-9"), &spec, &best(Algo::Dgaps), seeds, p.episodes)?;
-    Ok(TableOne { turns, shape, fast, q, gaps, dgaps, igaps, gaps_best, dgaps_best })
+    Ok(TableOne { motion, turns, shape, fast, q, gaps, dgaps, igaps, gaps_best, dgaps_best })
 }
 
 /// Per-stage statistics of IGAPS runs: `(modules, converged, conv mean, conv std, cumulative mean, cumulative std)`.
@@ -619,85 +710,10 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
     write_atomic(&data("table1_sliding.csv"), ts_csv.as_bytes())?;
     let (q_sd, q_range) = q_spread(&free.q, 100);
 
-    // Figure 2: from zero vs incremental at 2, 3, 4, 6, 9.
-    let mut fig2 = String::from(
-        "modules,gaps_converged,gaps_seeds,gaps_mean,gaps_std,incremental_converged,incremental_mean,incremental_std\n",
-    );
-    let mut zero = Vec::new();
-    let mut incr = Vec::new();
-    for n in [2usize, 3, 4, 6, 9] {
-        let runs = if n == 9 {
-            free.gaps.clone()
-        } else {
-            ctx.train(
-                &format!("free-gaps-{n}"),
-                &world_spec(MotionModel::Free, n, 50),
-                &LearnConfig::default(),
-                p.seeds,
-                p.small_episodes,
-            )?
-        };
-        let s = learner_stats(&runs);
-        let (ic, im, is, _, _) = stage_stats(&free.igaps, n);
-        let _ = writeln!(
-            fig2,
-            "{n},{},{},{},{},{ic},{},{}",
-            s.converged,
-            s.seeds,
-            csv_num(s.conv_mean),
-            csv_num(s.conv_std),
-            csv_num(im),
-            csv_num(is)
-        );
-        zero.push((n as f64, s.conv_mean, s.conv_std));
-        incr.push((n as f64, im, is));
-    }
-    write_atomic(&data("fig2_convergence_vs_modules.csv"), fig2.as_bytes())?;
+    // Figure 2: from zero vs incremental at 2, 3, 4, 6, 9, both models.
     let mut notes = Notes::default();
-    {
-        let both: Vec<(f64, f64, f64)> = zero
-            .iter()
-            .zip(&incr)
-            .filter(|(z, i)| z.1.is_finite() && i.1.is_finite())
-            .map(|(z, i)| (z.0, z.1, i.1))
-            .collect();
-        let faster = both.iter().filter(|b| b.2 < b.1).count();
-        let ratio = mean_of(both.iter().map(|b| b.1 / b.2.max(1.0)));
-        let missing: Vec<String> = zero.iter().filter(|z| !z.1.is_finite()).map(|z| format!("{}", z.0)).collect();
-        notes.fig2 = format!(
-            "Where both converged ({} of 5 sizes), the incremental stage needed fewer episodes than GAPS from zero at {}              (on average {:.1}× fewer){}. {}",
-            both.len(),
-            faster,
-            ratio,
-            if missing.is_empty() {
-                String::new()
-            } else {
-                format!(
-                    "; GAPS from zero converged in no seed at {} modules (left out of the plot)",
-                    missing.join(", ")
-                )
-            },
-            if !both.is_empty() && faster == both.len() {
-                "This agrees with the paper's claim."
-            } else {
-                "This does not fully agree with the paper's claim."
-            }
-        );
-    }
-    crate::plot::write(
-        &Plot {
-            title: "Figure 2: episodes to convergence (free, T = 50)",
-            x_label: "modules",
-            y_label: "episodes to convergence",
-            series: vec![
-                Series { name: "GAPS from θ = 0".into(), points: zero },
-                Series { name: "incremental (IGAPS stage)".into(), points: incr },
-            ],
-            log_y: true,
-            legend: SeriesLabelPosition::UpperLeft,
-        },
-        &plots("fig2_convergence_vs_modules"),
-    )?;
+    notes.fig2 = figure_two(ctx, &free, p.seeds)?;
+    notes.fig2_sliding = figure_two(ctx, &sliding, p.figure_seeds.max(2))?;
 
     // Figures 3 and 4: the IGAPS ladder.
     let (ladder, ten_policies) = igaps_ladder(ctx, p.figure_seeds)?;
@@ -717,7 +733,7 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
         let conv: usize = (2..=16).map(|n| stage_stats(&ladder, n).0).sum();
         let total = 15 * ladder.len();
         notes.fig3 = format!(
-            "Stages of 2–8 modules took {} episodes on average, stages of 9–16 modules {} ({conv} of {total} stages              ended on a plateau, the others at their budget). {}",
+            "Stages of 2–8 modules took {} episodes on average, stages of 9–16 modules {} ({conv} of {total} stages ended on a plateau, the others at their budget). {}",
             fmt_num(small, 0),
             fmt_num(large, 0),
             if large <= small {
@@ -794,7 +810,7 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
         let falls = at(&s_fast, last) < at(&s_fast, first);
         let ratio = at(&s_igaps, 9.0) / at(&s_fast, 9.0);
         notes.fig4 = format!(
-            "From 4 to {} modules hand-fast's reward goes from {} to {} and IGAPS's from {} to {}; the 10-module policy              reaches {} at 10 modules and {} at {}. {} At 9 modules IGAPS reaches {:.0}% of hand-fast's reward, {}.",
+            "From 4 to {} modules hand-fast's reward goes from {} to {} and IGAPS's from {} to {}; the 10-module policy reaches {} at 10 modules and {} at {}. {} At 9 modules IGAPS reaches {:.0}% of hand-fast's reward, {}.",
             p.largest,
             fmt_num(at(&s_fast, first), 1),
             fmt_num(at(&s_fast, last), 1),
@@ -1055,8 +1071,8 @@ fn report(
         r,
         "Paper: \"a dramatic decrease in convergence time\" with incremental learning (its figure did not survive). \
          Ours: GAPS from θ = 0 at each size versus the IGAPS stage at that size (schedule 2, 3, 4, 6, 9); error bars are \
-         one standard deviation over converged seeds. Data: `data/fig2_convergence_vs_modules.csv`.\n\n\
-         ![Figure 2](plots/fig2_convergence_vs_modules.png)\n\n{}\n",
+         one standard deviation over converged seeds. Data: `data/fig2_convergence_vs_modules_free.csv`.\n\n\
+         ![Figure 2](plots/fig2_convergence_vs_modules_free.png)\n\n{}\n",
         notes.fig2
     );
     let _ = writeln!(r, "## Figure 3 — incremental convergence time per stage\n");
@@ -1099,6 +1115,10 @@ fn report(
     );
     let _ = writeln!(r, "## The `sliding` model ({} seeds)\n", sliding.gaps.len());
     r.push_str(ts);
-    let _ = writeln!(r, "\nData: `data/table1_sliding.csv`.");
+    let _ = writeln!(
+        r,
+        "\nData: `data/table1_sliding.csv`.\n\n### Figure 2, `sliding`\n\n![Figure 2, sliding](plots/fig2_convergence_vs_modules_sliding.png)\n\n{}\n",
+        notes.fig2_sliding
+    );
     r
 }
