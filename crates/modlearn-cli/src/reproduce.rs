@@ -89,7 +89,7 @@ const FULL: Profile = Profile {
     seeds: 20,
     episodes: 20_000,
     stage_budget: 10_000,
-    figure_seeds: 10,
+    figure_seeds: 20,
     small_episodes: 20_000,
     eval_episodes: 1000,
     largest: 20,
@@ -1064,6 +1064,24 @@ fn report(
         d.seeds,
         learner_stats(&free.q).converged,
         free.q.len()
+    );
+    let best = learner_stats(&free.gaps_best);
+    let dbest = learner_stats(&free.dgaps_best);
+    let _ = writeln!(
+        r,
+        "With `--preset best` (reward baseline, action masking, a temperature schedule; `docs/learning.md`), GAPS ends at \
+         {} ({:.0}% of hand-fast's {:.1}), {}/{} seeds converged after {} episodes on average, and DGAPS, still fully \
+         distributed, at {} ({}/{} converged after {}).\n",
+        fmt_num(best.reward_mean, 1),
+        100.0 * best.reward_mean / fast,
+        fast,
+        best.converged,
+        best.seeds,
+        fmt_num(best.conv_mean, 0),
+        fmt_num(dbest.reward_mean, 1),
+        dbest.converged,
+        dbest.seeds,
+        fmt_num(dbest.conv_mean, 0)
     );
     let _ = writeln!(r, "![learning curves](plots/curves_free_9.png)\n");
     let _ = writeln!(r, "## Figure 2 — convergence time against robot size\n");
