@@ -711,9 +711,11 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
     let (q_sd, q_range) = q_spread(&free.q, 100);
 
     // Figure 2: from zero vs incremental at 2, 3, 4, 6, 9, both models.
-    let mut notes = Notes::default();
-    notes.fig2 = figure_two(ctx, &free, p.seeds)?;
-    notes.fig2_sliding = figure_two(ctx, &sliding, p.figure_seeds.max(2))?;
+    let mut notes = Notes {
+        fig2: figure_two(ctx, &free, p.seeds)?,
+        fig2_sliding: figure_two(ctx, &sliding, p.figure_seeds.max(2))?,
+        ..Notes::default()
+    };
 
     // Figures 3 and 4: the IGAPS ladder.
     let (ladder, ten_policies) = igaps_ladder(ctx, p.figure_seeds)?;
