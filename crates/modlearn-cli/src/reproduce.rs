@@ -1031,8 +1031,8 @@ fn report(
         "**Where we agree and differ.** {} The last IGAPS stage (6 → 9) converged after {} episodes on average against \
          {} for GAPS from θ = 0, {} (the paper: 90 against 10,000). Plain GAPS, the paper's algorithm, ends at {:.0}% of T \
          (the paper: 94%), {}; {}/{} seeds converged by SPEC's rule within {} episodes. DGAPS ends at {:.0}% ({}/{} \
-         converged; the paper: 89%). The paper's `*` marks Q-learning's reward as not converged; ours oscillates too \
-         (see below), {}/{} seeds converged.\n",
+         converged; the paper: 89%). The paper's `*` marks Q-learning's reward as not converged (it oscillated); ours \
+         converged in {}/{} seeds by SPEC's rule, and the spread of its block means is given below.\n",
         if fast > shape {
             format!(
                 "As in the paper, the fast hand-designed gait ({:.0}% of T) beats the shape-keeping one ({:.0}%; the paper's [2]: 33%).",
