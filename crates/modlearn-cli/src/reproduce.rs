@@ -28,9 +28,9 @@ use std::time::Instant;
 /// How much to run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum ProfileName {
-    /// Fewer seeds and episodes, same pipeline (about 2 minutes here).
+    /// Fewer seeds and episodes, same pipeline (about 10 seconds on 2 cores).
     Quick,
-    /// The report's numbers: 20 seeds for Table I (about 15 minutes here).
+    /// The published numbers: 20 seeds (under 3 minutes on 2 cores).
     Full,
 }
 
