@@ -30,7 +30,7 @@ use std::time::Instant;
 pub enum ProfileName {
     /// Fewer seeds and episodes, same pipeline (about 10 seconds on 2 cores).
     Quick,
-    /// The published numbers: 20 seeds (under 3 minutes on 2 cores).
+    /// The published numbers: 20 seeds (about 3 minutes on 2 cores).
     Full,
 }
 
