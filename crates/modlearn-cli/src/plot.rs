@@ -95,7 +95,16 @@ where
     }
     let xpad = ((x1 - x0) * 0.05).max(0.5);
     if plot.log_y {
-        y0 = y0.max(1.0) * 0.7;
+        // On a log axis a lower error bar can reach zero; the axis starts a
+        // factor below the smallest mean instead, and bars are clipped there.
+        let smallest = plot
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|p| p.1.is_finite() && p.1 > 0.0)
+            .map(|p| p.1)
+            .fold(f64::INFINITY, f64::min);
+        y0 = if smallest.is_finite() { (smallest / 4.0).max(1.0) } else { 1.0 };
         y1 = (y1.max(y0 * 2.0)) * 1.4;
     } else {
         let ypad = ((y1 - y0) * 0.08).max(0.5);

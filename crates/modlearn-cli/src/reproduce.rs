@@ -752,7 +752,7 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
             x_label: "modules in the stage",
             y_label: "episodes to convergence (stage)",
             series: vec![Series { name: "IGAPS stage".into(), points: f3_plot }],
-            log_y: true,
+            log_y: false,
             legend: SeriesLabelPosition::UpperLeft,
         },
         &plots("fig3_incremental_stages"),
