@@ -628,22 +628,7 @@ fn obstacles(ctx: &mut Ctx, seeds: u64) -> Result<ObstacleResult> {
             let mut t = Trainer::resume(&with, &learn_r, ck)?;
             let started = Instant::now();
             t.run_until(p.obstacle_episodes, |_| {});
-            let report = t.convergence();
-            let final_mean = crate::train::final_mean_reward(t.rewards(), &learn_r);
-            Ok(SeedRun {
-                seed: pre.seed,
-                converged: report.convergence.is_converged(),
-                verdict: crate::train::verdict_name(&report.convergence).to_string(),
-                episodes_to_convergence: report.convergence.episodes(),
-                final_mean_reward: final_mean,
-                percent_of_t: percent_of_t(final_mean, 50),
-                episodes: t.episodes_done(),
-                wall_seconds: started.elapsed().as_secs_f64(),
-                actions_per_sec: 0.0,
-                stages: Vec::new(),
-                rewards: t.rewards().to_vec(),
-                policy: None,
-            })
+            Ok(SeedRun::of(&t, started.elapsed().as_secs_f64(), 0.0))
         })
         .collect();
     let warm = warm?;

@@ -7,9 +7,9 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use modlearn_learn::{
-    Algo, Checkpoint, Exploration, LearnConfig, Mask, Normalize, Preset, ShapeSpec, StageReport, Trainer, WorldSpec,
+    Algo, Checkpoint, Exploration, LearnConfig, Mask, Normalize, Preset, ShapeSpec, Trainer, WorldSpec,
 };
-use modlearn_sim::{Pos, percent_of_t};
+use modlearn_sim::Pos;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
@@ -458,25 +458,7 @@ struct SeedCheckpoint {
     trainer: Checkpoint,
 }
 
-/// One seed's result.
-#[derive(Clone, Debug, Serialize)]
-pub struct SeedRun {
-    pub seed: u64,
-    pub converged: bool,
-    pub verdict: String,
-    pub episodes_to_convergence: Option<u64>,
-    pub final_mean_reward: f64,
-    pub percent_of_t: f64,
-    pub episodes: u64,
-    pub wall_seconds: f64,
-    pub actions_per_sec: f64,
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub stages: Vec<StageReport>,
-    #[serde(skip)]
-    pub rewards: Vec<f64>,
-    #[serde(skip)]
-    pub policy: Option<modlearn_learn::PolicyFile>,
-}
+pub use modlearn_learn::SeedRun;
 
 enum SeedOutcome {
     Done(Box<SeedRun>),
@@ -544,41 +526,9 @@ fn run_seed(
             return Ok(SeedOutcome::Interrupted);
         }
     }
-    let report = trainer.convergence();
-    let rewards = trainer.rewards().to_vec();
-    let final_mean = final_mean_reward(&rewards, &cfg.learn);
-    let turns = cfg.spec.config.turns;
     let actions = trainer.actions() - actions_before;
-    Ok(SeedOutcome::Done(Box::new(SeedRun {
-        seed,
-        converged: report.convergence.is_converged(),
-        verdict: verdict_name(&report.convergence).to_string(),
-        episodes_to_convergence: report.convergence.episodes(),
-        final_mean_reward: final_mean,
-        percent_of_t: percent_of_t(final_mean, turns),
-        episodes: trainer.episodes_done(),
-        wall_seconds: wall,
-        actions_per_sec: if compute > 0.0 { actions as f64 / compute } else { 0.0 },
-        stages: trainer.stages().to_vec(),
-        rewards,
-        policy: Some(trainer.policy()),
-    })))
-}
-
-/// The mean reward of the last `K` blocks of `W` episodes (SPEC section 9's `L`),
-/// or of all episodes if there are fewer.
-pub fn final_mean_reward(rewards: &[f64], learn: &LearnConfig) -> f64 {
-    let n = (learn.convergence.block * learn.convergence.plateau_blocks).min(rewards.len()).max(1);
-    let tail = &rewards[rewards.len().saturating_sub(n)..];
-    tail.iter().sum::<f64>() / tail.len().max(1) as f64
-}
-
-pub fn verdict_name(v: &modlearn_learn::Convergence) -> &'static str {
-    match v {
-        modlearn_learn::Convergence::Converged { .. } => "converged",
-        modlearn_learn::Convergence::DidNotConverge => "did not converge",
-        modlearn_learn::Convergence::DidNotLearn => "did not learn",
-    }
+    let speed = if compute > 0.0 { actions as f64 / compute } else { 0.0 };
+    Ok(SeedOutcome::Done(Box::new(SeedRun::of(&trainer, wall, speed))))
 }
 
 pub fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
@@ -707,28 +657,8 @@ pub fn curve_csv(runs: &[&SeedRun], block: usize) -> String {
 }
 
 pub fn summary_json(cfg: &ResolvedTrain, runs: &[SeedRun]) -> serde_json::Value {
-    let finals: Vec<f64> = runs.iter().map(|r| r.final_mean_reward).collect();
-    let (fm, fs) = mean_std(&finals);
-    let conv: Vec<f64> = runs.iter().filter_map(|r| r.episodes_to_convergence).map(|e| e as f64).collect();
-    let (cm, cs) = mean_std(&conv);
-    let finite = |x: f64| if x.is_finite() { serde_json::json!(x) } else { serde_json::Value::Null };
-    serde_json::json!({
-        "algo": cfg.learn.algo.name(),
-        "modules": cfg.spec.modules(),
-        "turns": cfg.spec.config.turns,
-        "motion": cfg.spec.config.motion.name(),
-        "episodes": cfg.run.episodes,
-        "runs": runs,
-        "aggregate": {
-            "seeds": runs.len(),
-            "converged": conv.len(),
-            "final_mean_reward": finite(fm),
-            "final_std_reward": finite(fs),
-            "percent_of_t": finite(percent_of_t(fm, cfg.spec.config.turns)),
-            "episodes_to_convergence_mean": finite(cm),
-            "episodes_to_convergence_std": finite(cs),
-        }
-    })
+    let summary = modlearn_learn::TrainSummary::new(&cfg.spec, &cfg.learn, cfg.run.episodes, runs);
+    serde_json::to_value(summary).expect("a summary is plain data")
 }
 
 fn write_results(cfg: &ResolvedTrain, dir: &Path, runs: &[SeedRun]) -> Result<()> {
@@ -778,22 +708,9 @@ fn load_seed(dir: &Path, seed: u64, cfg: &ResolvedTrain, summary: &serde_json::V
     let policy_path = dir.join("policies").join(format!("seed-{seed}.json"));
     let policy = crate::policy::load_policy(&policy_path)?;
     let f = |k: &str| run[k].as_f64().unwrap_or(f64::NAN);
-    let report = trainer.convergence();
-    let final_mean = final_mean_reward(trainer.rewards(), &cfg.learn);
-    Ok(SeedRun {
-        seed,
-        converged: report.convergence.is_converged(),
-        verdict: verdict_name(&report.convergence).to_string(),
-        episodes_to_convergence: report.convergence.episodes(),
-        final_mean_reward: final_mean,
-        percent_of_t: percent_of_t(final_mean, cfg.spec.config.turns),
-        episodes: trainer.episodes_done(),
-        wall_seconds: f("wall_seconds"),
-        actions_per_sec: f("actions_per_sec"),
-        stages: trainer.stages().to_vec(),
-        rewards: trainer.rewards().to_vec(),
-        policy: Some(policy),
-    })
+    let mut seed_run = SeedRun::of(&trainer, f("wall_seconds"), f("actions_per_sec"));
+    seed_run.policy = Some(policy);
+    Ok(seed_run)
 }
 
 pub fn merge(args: MergeArgs) -> Result<()> {

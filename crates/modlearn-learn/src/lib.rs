@@ -51,6 +51,7 @@ mod policy;
 mod policy_file;
 mod qlearn;
 mod rules;
+mod summary;
 mod trainer;
 
 pub use config::{
@@ -69,4 +70,5 @@ pub use policy_file::{
 };
 pub use qlearn::{Exploration, QLearning, QParams};
 pub use rules::{ExtractedRule, extract_rules, rules_to_table};
+pub use summary::{Aggregate, SeedRun, TrainSummary, final_mean_reward, mean_std, verdict_name};
 pub use trainer::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, Checkpoint, Progress, StageReport, Trainer};
