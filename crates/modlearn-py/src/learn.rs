@@ -1,20 +1,20 @@
 //! `modlearn.train` and `modlearn.run`: the CLI's `modlearn train` and
 //! `modlearn run` from Python, with the GIL released while Rust works.
 //!
-//! The summary is built as the CLI builds `summary.json`
-//! (crates/modlearn-cli/src/train.rs: `run_seed`, `final_mean_reward`,
-//! `summary_json`); the CLI is a binary crate, so the logic is copied here and
-//! tests/test_cli_equality.py checks that both give the same summary.
+//! The summary is built by `modlearn_learn::TrainSummary`, as the CLI builds
+//! `summary.json`; tests/test_cli_equality.py checks that both agree.
 
 use crate::setup::{Resolved, WorldOpts};
-use modlearn_learn::{Algo, Convergence, EvalMode, Exploration, LearnConfig, Mask, PolicyFile, StageReport, Trainer};
+use modlearn_learn::{
+    Algo, EvalMode, Exploration, LearnConfig, Mask, Normalize, PolicyFile, Preset, SeedRun, TrainSummary, Trainer,
+    mean_std,
+};
 use modlearn_sim::{
     Controller, ObservationMode, RandomController, RuleTable, TraceWriter, World, percent_of_t, rng_from_seed,
 };
 use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
 use rayon::prelude::*;
-use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -32,6 +32,14 @@ pub struct LearnOpts {
     pub schedule: Option<Vec<usize>>,
     pub stage_budget: Option<u64>,
     pub block: Option<usize>,
+    pub preset: Option<String>,
+    pub baseline: Option<f64>,
+    pub alpha_decay: Option<u64>,
+    pub tau_start: Option<f64>,
+    pub tau_episodes: Option<u64>,
+    pub normalize: Option<String>,
+    pub share_reward: Option<u32>,
+    pub share_params: Option<f64>,
 }
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
@@ -40,9 +48,35 @@ fn value_error(e: impl std::fmt::Display) -> PyErr {
 
 impl LearnOpts {
     fn resolve(&self, n: usize, turns: u32) -> PyResult<LearnConfig> {
-        let mut l = LearnConfig::default();
-        if let Some(v) = &self.algo {
-            l.algo = v.parse::<Algo>().map_err(value_error)?;
+        // As the CLI: defaults < preset < explicit keys.
+        let algo = match &self.algo {
+            Some(v) => v.parse::<Algo>().map_err(value_error)?,
+            None => Algo::default(),
+        };
+        let mut l = match &self.preset {
+            Some(p) => LearnConfig::preset(p.parse::<Preset>().map_err(value_error)?, algo),
+            None => LearnConfig { algo, ..LearnConfig::default() },
+        };
+        if let Some(v) = self.baseline {
+            l.baseline = v;
+        }
+        if let Some(v) = self.alpha_decay {
+            l.alpha_decay = v;
+        }
+        if let Some(v) = self.tau_start {
+            l.tau_start = v;
+        }
+        if let Some(v) = self.tau_episodes {
+            l.tau_episodes = v;
+        }
+        if let Some(v) = &self.normalize {
+            l.normalize = v.parse::<Normalize>().map_err(value_error)?;
+        }
+        if let Some(v) = self.share_reward {
+            l.share_reward = v;
+        }
+        if let Some(v) = self.share_params {
+            l.share_params = v;
         }
         if let Some(v) = self.alpha {
             l.alpha = v;
@@ -84,55 +118,6 @@ impl LearnOpts {
     }
 }
 
-/// One seed's result, serialised as the CLI's `SeedRun`.
-#[derive(Clone, Debug, Serialize)]
-struct SeedRun {
-    seed: u64,
-    converged: bool,
-    verdict: String,
-    episodes_to_convergence: Option<u64>,
-    final_mean_reward: f64,
-    percent_of_t: f64,
-    episodes: u64,
-    wall_seconds: f64,
-    actions_per_sec: f64,
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    stages: Vec<StageReport>,
-    #[serde(skip)]
-    rewards: Vec<f64>,
-    #[serde(skip)]
-    policy: Option<PolicyFile>,
-}
-
-fn verdict_name(v: &Convergence) -> &'static str {
-    match v {
-        Convergence::Converged { .. } => "converged",
-        Convergence::DidNotConverge => "did not converge",
-        Convergence::DidNotLearn => "did not learn",
-    }
-}
-
-/// SPEC section 9's `L`: the mean reward of the last `K` blocks of `W`, or of all.
-fn final_mean_reward(rewards: &[f64], learn: &LearnConfig) -> f64 {
-    let n = (learn.convergence.block * learn.convergence.plateau_blocks).min(rewards.len()).max(1);
-    let tail = &rewards[rewards.len().saturating_sub(n)..];
-    tail.iter().sum::<f64>() / tail.len().max(1) as f64
-}
-
-/// Mean and sample standard deviation, as the CLI's `output::mean_std`.
-fn mean_std(xs: &[f64]) -> (f64, f64) {
-    if xs.is_empty() {
-        return (f64::NAN, f64::NAN);
-    }
-    let n = xs.len() as f64;
-    let mean = xs.iter().sum::<f64>() / n;
-    if xs.len() < 2 {
-        return (mean, 0.0);
-    }
-    let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
-    (mean, var.sqrt())
-}
-
 /// One seed, in blocks of `W` episodes as the CLI (so that a stop request is
 /// seen at a block boundary); the results do not depend on the blocking.
 fn run_seed(
@@ -155,51 +140,13 @@ fn run_seed(
         trainer.run_until(next.min(episodes), |_| {});
         compute += t.elapsed().as_secs_f64();
     }
-    let report = trainer.convergence();
-    let rewards = trainer.rewards().to_vec();
-    let final_mean = final_mean_reward(&rewards, learn);
-    let turns = resolved.spec.config.turns;
     let actions = trainer.actions() - actions_before;
-    Ok(Some(SeedRun {
-        seed,
-        converged: report.convergence.is_converged(),
-        verdict: verdict_name(&report.convergence).to_string(),
-        episodes_to_convergence: report.convergence.episodes(),
-        final_mean_reward: final_mean,
-        percent_of_t: percent_of_t(final_mean, turns),
-        episodes: trainer.episodes_done(),
-        wall_seconds: compute,
-        actions_per_sec: if compute > 0.0 { actions as f64 / compute } else { 0.0 },
-        stages: trainer.stages().to_vec(),
-        rewards,
-        policy: Some(trainer.policy()),
-    }))
+    let speed = if compute > 0.0 { actions as f64 / compute } else { 0.0 };
+    Ok(Some(SeedRun::of(&trainer, compute, speed)))
 }
 
 fn summary_json(resolved: &Resolved, learn: &LearnConfig, episodes: u64, runs: &[SeedRun]) -> serde_json::Value {
-    let finals: Vec<f64> = runs.iter().map(|r| r.final_mean_reward).collect();
-    let (fm, fs) = mean_std(&finals);
-    let conv: Vec<f64> = runs.iter().filter_map(|r| r.episodes_to_convergence).map(|e| e as f64).collect();
-    let (cm, cs) = mean_std(&conv);
-    let finite = |x: f64| if x.is_finite() { serde_json::json!(x) } else { serde_json::Value::Null };
-    let turns = resolved.spec.config.turns;
-    serde_json::json!({
-        "algo": learn.algo.name(),
-        "modules": resolved.spec.modules(),
-        "turns": turns,
-        "motion": resolved.spec.config.motion.name(),
-        "episodes": episodes,
-        "runs": runs,
-        "aggregate": {
-            "seeds": runs.len(),
-            "converged": conv.len(),
-            "final_mean_reward": finite(fm),
-            "final_std_reward": finite(fs),
-            "percent_of_t": finite(percent_of_t(fm, turns)),
-            "episodes_to_convergence_mean": finite(cm),
-            "episodes_to_convergence_std": finite(cs),
-        }
-    })
+    serde_json::to_value(TrainSummary::new(&resolved.spec, learn, episodes, runs)).expect("a summary is plain data")
 }
 
 /// Runs `work` with the GIL released on a helper thread while this thread

@@ -23,6 +23,8 @@ use setup::WorldOpts;
 #[pyo3(signature = (*, episodes=20_000, seeds=vec![1], threads=0, with_rewards=false, with_policy=false,
     algo=None, alpha=None, tau=None, mask=None, epsilon=None, gamma=None, q_alpha=None, exploration=None,
     schedule=None, stage_budget=None, block=None,
+    preset=None, baseline=None, alpha_decay=None, tau_start=None, tau_episodes=None, normalize=None,
+    share_reward=None, share_params=None,
     modules=None, turns=None, motion=None, order=None, observation=None, ground=None, scenario=None))]
 #[allow(clippy::too_many_arguments)]
 fn train(
@@ -43,6 +45,14 @@ fn train(
     schedule: Option<Vec<usize>>,
     stage_budget: Option<u64>,
     block: Option<usize>,
+    preset: Option<String>,
+    baseline: Option<f64>,
+    alpha_decay: Option<u64>,
+    tau_start: Option<f64>,
+    tau_episodes: Option<u64>,
+    normalize: Option<String>,
+    share_reward: Option<u32>,
+    share_params: Option<f64>,
     modules: Option<usize>,
     turns: Option<u32>,
     motion: Option<String>,
@@ -52,8 +62,27 @@ fn train(
     scenario: Option<(String, String)>,
 ) -> PyResult<String> {
     let world = WorldOpts { modules, turns, motion, order, observation, ground, scenario };
-    let learn =
-        LearnOpts { algo, alpha, tau, mask, epsilon, gamma, q_alpha, exploration, schedule, stage_budget, block };
+    let learn = LearnOpts {
+        algo,
+        alpha,
+        tau,
+        mask,
+        epsilon,
+        gamma,
+        q_alpha,
+        exploration,
+        schedule,
+        stage_budget,
+        block,
+        preset,
+        baseline,
+        alpha_decay,
+        tau_start,
+        tau_episodes,
+        normalize,
+        share_reward,
+        share_params,
+    };
     learn::train(py, world, learn, episodes, seeds, threads, with_rewards, with_policy)
 }
 

@@ -89,6 +89,16 @@ TRAINS = [
         id="qlearn",
     ),
     pytest.param(
+        ["--algo", "gaps", "--preset", "best", "--modules", "4", "--episodes", "400", "--tau-episodes", "200"],
+        {"algo": "gaps", "preset": "best", "modules": 4, "episodes": 400, "tau_episodes": 200},
+        id="gaps-best",
+    ),
+    pytest.param(
+        ["--algo", "dgaps", "--preset", "best", "--modules", "4", "--episodes", "300"],
+        {"algo": "dgaps", "preset": "best", "modules": 4, "episodes": 300},
+        id="dgaps-best",
+    ),
+    pytest.param(
         ["--scenario", OBSTACLES, "--episodes", "300", "--motion", "sliding"],
         {"scenario": str(OBSTACLES), "episodes": 300, "motion": "sliding"},
         id="scenario",
@@ -113,6 +123,16 @@ def test_train_equals_the_cli_summary(cli, tmp_path, args, config):
     assert strip_timing(got) == strip_timing(expected)
     # The thread count changes nothing.
     assert strip_timing(modlearn.train(seeds="1..3", threads=1, **config)) == strip_timing(expected)
+
+
+def test_train_one_seed_equals_the_cli_summary(cli, tmp_path):
+    # One seed: the aggregate's standard deviations are missing (null) in both.
+    out = tmp_path / "run"
+    cli("train", "--seed", "9", "--modules", "4", "--episodes", "300", "--quiet", "--out", out)
+    expected = json.loads((out / "summary.json").read_text())
+    got = modlearn.train(seed=9, modules=4, episodes=300)
+    assert strip_timing(got) == strip_timing(expected)
+    assert got["aggregate"]["final_std_reward"] is None
 
 
 def test_train_policy_runs_back(tmp_path):

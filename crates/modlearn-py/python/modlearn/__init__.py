@@ -61,7 +61,9 @@ def train(
     results do not depend on the thread count. Other keys: the world keys and
     the learning keys of ``modlearn train`` (``alpha``, ``tau``, ``mask``,
     ``epsilon``, ``gamma``, ``q_alpha``, ``exploration``, ``schedule``,
-    ``stage_budget``, ``block``). The GIL is released while training; Ctrl-C
+    ``stage_budget``, ``block``, and the ``best`` preset's ``preset``,
+    ``baseline``, ``alpha_decay``, ``tau_start``, ``tau_episodes``,
+    ``normalize``, ``share_reward``, ``share_params``; see docs/learning.md). The GIL is released while training; Ctrl-C
     stops at the next block of episodes and raises KeyboardInterrupt.
 
     ``with_rewards`` adds each seed's per-episode rewards to its entry of

@@ -28,11 +28,22 @@ LEARN_KEYS = (
     "schedule",
     "stage_budget",
     "block",
+    "preset",
+    "baseline",
+    "alpha_decay",
+    "tau_start",
+    "tau_episodes",
+    "normalize",
+    "share_reward",
+    "share_params",
 )
 
-_STR_KEYS = {"motion", "order", "observation", "ground", "algo", "mask", "exploration"}
-_UINT_KEYS = {"modules", "turns", "stage_budget", "block", "episodes", "threads", "seed"}
-_FLOAT_KEYS = {"alpha", "tau", "epsilon", "gamma", "q_alpha"}
+_STR_KEYS = {"motion", "order", "observation", "ground", "algo", "mask", "exploration", "preset", "normalize"}
+_UINT_KEYS = {
+    "modules", "turns", "stage_budget", "block", "episodes", "threads", "seed",
+    "alpha_decay", "tau_episodes", "share_reward",
+}
+_FLOAT_KEYS = {"alpha", "tau", "epsilon", "gamma", "q_alpha", "baseline", "tau_start", "share_params"}
 _U64_MAX = 2**64 - 1
 _U32_MAX = 2**32 - 1
 
