@@ -5,7 +5,7 @@
 //! `ablation.md` and `ablation.csv`.
 
 use crate::output::{mean_std, write_atomic};
-use crate::train::{ResolvedTrain, RunSection, SeedRun, WorldSection, progress_bar, train_seeds};
+use crate::train::{ResolvedTrain, SeedRun, progress_bar, train_seeds};
 use anyhow::{Context, Result};
 use clap::Args;
 use modlearn_gaits::Gait;
@@ -13,7 +13,7 @@ use modlearn_learn::{
     Algo, BEST_BASELINE, BEST_SHARE_PARAMS, BEST_SHARE_REWARD, BEST_TAU_EPISODES, BEST_TAU_START, LearnConfig, Mask,
     Normalize, Preset, WorldSpec, block_means,
 };
-use modlearn_sim::{ModuleOrder, MotionModel, ObservationMode, WorldConfig, rng_from_seed};
+use modlearn_sim::{MotionModel, ObservationMode, rng_from_seed};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -129,10 +129,7 @@ struct Row {
 }
 
 fn world_spec(motion: MotionModel, modules: usize, turns: u32) -> WorldSpec {
-    WorldSpec::default_with(
-        WorldConfig { motion, turns, order: ModuleOrder::Random, ..WorldConfig::default() },
-        modules,
-    )
+    crate::train::default_world(motion, modules, turns)
 }
 
 /// The mean reward of `hand-fast` over `episodes` episodes (seed 1).
@@ -180,29 +177,8 @@ fn train(
             spec.config.motion.name()
         );
     }
-    let mut learn = learn.clone();
-    let turns = spec.config.turns;
-    learn.convergence.epsilon = Some(learn.convergence.resolve(turns).epsilon);
-    learn.validate(spec.modules(), turns)?;
-    let cfg = ResolvedTrain {
-        world: WorldSection {
-            modules: Some(spec.modules()),
-            turns: Some(turns),
-            motion: Some(spec.config.motion),
-            order: Some(spec.config.order),
-            observation: Some(spec.config.observation),
-            ground: Some(spec.config.ground),
-            scenario: None,
-        },
-        learn: learn.clone(),
-        run: RunSection {
-            episodes: args.episodes,
-            seeds: (1..=args.seeds).collect(),
-            threads: args.threads,
-            ..RunSection::default()
-        },
-        spec: spec.clone(),
-    };
+    let cfg = ResolvedTrain::of(spec, learn, (1..=args.seeds).collect(), args.episodes, args.threads)?;
+    let learn = cfg.learn.clone();
     let t = Instant::now();
     let bar = progress_bar(args.episodes * args.seeds, args.quiet);
     let mut runs = train_seeds(&cfg, None, bar, None)?.context("interrupted")?;

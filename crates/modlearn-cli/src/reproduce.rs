@@ -10,14 +10,13 @@
 use crate::output::{mean_std, write_atomic};
 use crate::plot::{Plot, Series};
 use crate::rules::format_rules;
-use crate::train::{ResolvedTrain, RunSection, SeedRun, WorldSection, curve_csv, progress_bar, train_seeds};
+use crate::train::{ResolvedTrain, SeedRun, curve_csv, progress_bar, train_seeds};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use modlearn_gaits::Gait;
 use modlearn_learn::{Algo, EvalMode, LearnConfig, PolicyFile, ShapeSpec, Trainer, WorldSpec, extract_rules};
 use modlearn_sim::{
-    Action, Controller, ModuleOrder, MotionModel, ObservationMode, Pos, Scenario, World, WorldConfig, percent_of_t,
-    rng_from_seed,
+    Action, Controller, MotionModel, ObservationMode, Pos, Scenario, World, WorldConfig, percent_of_t, rng_from_seed,
 };
 use plotters::chart::SeriesLabelPosition;
 use rayon::prelude::*;
@@ -112,6 +111,7 @@ struct Ctx {
     step: usize,
     steps: usize,
     started: Instant,
+    threads: usize,
 }
 
 /// One learner row's figures.
@@ -172,28 +172,10 @@ impl Ctx {
         episodes: u64,
     ) -> Result<Vec<SeedRun>> {
         self.announce(&format!("{name}: {} × {seeds} seeds × up to {episodes} episodes", learn.algo));
-        let mut learn = learn.clone();
-        let turns = spec.config.turns;
-        learn.convergence.epsilon = Some(learn.convergence.resolve(turns).epsilon);
-        if learn.algo == Algo::Igaps {
-            learn.schedule = Some(learn.schedule_for(spec.modules()));
-        }
-        learn.validate(spec.modules(), turns)?;
-        let cfg = ResolvedTrain {
-            world: WorldSection {
-                modules: Some(spec.modules()),
-                turns: Some(turns),
-                motion: Some(spec.config.motion),
-                order: Some(spec.config.order),
-                observation: Some(spec.config.observation),
-                ground: Some(spec.config.ground),
-                scenario: None,
-            },
-            learn,
-            run: RunSection { episodes, seeds: (1..=seeds).collect(), ..RunSection::default() },
-            spec: spec.clone(),
-        };
+        // The config says threads = 0 (all cores): the thread count never changes a result.
+        let mut cfg = ResolvedTrain::of(spec, learn, (1..=seeds).collect(), episodes, 0)?;
         write_atomic(&self.out.join("configs").join(format!("{name}.toml")), toml::to_string(&cfg)?.as_bytes())?;
+        cfg.run.threads = self.threads;
         let bar = progress_bar(episodes * seeds, self.quiet);
         let runs = train_seeds(&cfg, None, bar, None)?.context("interrupted")?;
         let all: Vec<&SeedRun> = runs.iter().collect();
@@ -229,10 +211,7 @@ fn write_eval_config(ctx: &Ctx, name: &str, controller: &str, spec: &WorldSpec, 
 }
 
 fn world_spec(motion: MotionModel, modules: usize, turns: u32) -> WorldSpec {
-    WorldSpec::default_with(
-        WorldConfig { motion, turns, order: ModuleOrder::Random, ..WorldConfig::default() },
-        modules,
-    )
+    crate::train::default_world(motion, modules, turns)
 }
 
 fn gait_rewards(ctx: &Ctx, gait: Gait, motion: MotionModel, modules: usize, turns: u32) -> Result<Vec<f64>> {
@@ -670,8 +649,15 @@ pub fn main(args: ReproduceArgs) -> Result<()> {
         eprintln!("note: {} holds an unfinished run; it is overwritten", args.out.display());
     }
     rayon::ThreadPoolBuilder::new().num_threads(args.threads).build_global().ok();
-    let mut ctx =
-        Ctx { out: args.out.clone(), profile, quiet: args.quiet, step: 0, steps: 20, started: Instant::now() };
+    let mut ctx = Ctx {
+        out: args.out.clone(),
+        profile,
+        quiet: args.quiet,
+        step: 0,
+        steps: 20,
+        started: Instant::now(),
+        threads: args.threads,
+    };
     let _ = std::fs::remove_file(args.out.join(".reproduce-complete"));
     let report = run_all(&mut ctx)?;
     write_atomic(&args.out.join("REPORT.md"), report.as_bytes())?;
@@ -969,6 +955,7 @@ fn report(
 ) -> String {
     let p = ctx.profile;
     let wall = ctx.started.elapsed().as_secs_f64();
+    let threads = if ctx.threads == 0 { rayon::current_num_threads() } else { ctx.threads };
     let g = learner_stats(&free.gaps);
     let d = learner_stats(&free.dgaps);
     let (fast, _) = mean_std(&free.fast);
@@ -978,14 +965,15 @@ fn report(
     let _ = writeln!(r, "# modlearn reproduction of Varshavskaya, Kaelbling & Rus (IROS 2004)\n");
     let _ = writeln!(
         r,
-        "Made by `modlearn reproduce --profile {}` at commit `{}` in {:.0} s of wall time on this machine ({} threads). \
+        "Made by `modlearn reproduce --profile {}` at commit `{}` in {:.0} s of wall time on this machine ({} thread{}). \
          Every number below except the paper's was computed in that run; a rerun with the same profile gives the same \
          numbers (only wall times differ). CSV files are in `data/` and `curves/`, plots in `plots/`, the resolved \
          configuration of every experiment in `configs/`.\n",
         p.name,
         git_commit(),
         wall,
-        rayon::current_num_threads()
+        threads,
+        if threads == 1 { "" } else { "s" }
     );
     let _ = writeln!(r, "## How our model stands in for the paper's\n");
     let _ = writeln!(

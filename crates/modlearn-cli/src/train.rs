@@ -451,6 +451,48 @@ fn overlay(base: LearnConfig, keys: &toml::Table) -> Result<LearnConfig> {
     Ok(v.try_into()?)
 }
 
+impl ResolvedTrain {
+    /// A run of `learn` on `spec` over `seeds`, with every default made
+    /// explicit and checked, as `modlearn train` would resolve it.
+    pub fn of(
+        spec: &WorldSpec,
+        learn: &LearnConfig,
+        seeds: Vec<u64>,
+        episodes: u64,
+        threads: usize,
+    ) -> Result<ResolvedTrain> {
+        let mut learn = learn.clone();
+        let turns = spec.config.turns;
+        learn.convergence.epsilon = Some(learn.convergence.resolve(turns).epsilon);
+        if learn.algo == Algo::Igaps {
+            learn.schedule = Some(learn.schedule_for(spec.modules()));
+        }
+        learn.validate(spec.modules(), turns)?;
+        Ok(ResolvedTrain {
+            world: WorldSection {
+                modules: Some(spec.modules()),
+                turns: Some(turns),
+                motion: Some(spec.config.motion),
+                order: Some(spec.config.order),
+                observation: Some(spec.config.observation),
+                ground: Some(spec.config.ground),
+                scenario: None,
+            },
+            learn,
+            run: RunSection { episodes, seeds, threads, ..RunSection::default() },
+            spec: spec.clone(),
+        })
+    }
+}
+
+/// The SPEC default world: `modules` modules in the default shape, no obstacles.
+pub fn default_world(motion: modlearn_sim::MotionModel, modules: usize, turns: u32) -> WorldSpec {
+    WorldSpec::default_with(
+        modlearn_sim::WorldConfig { motion, turns, ..modlearn_sim::WorldConfig::default() },
+        modules,
+    )
+}
+
 /// The per-seed file of a checkpoint: the trainer's state and the wall time so far.
 #[derive(Serialize, Deserialize)]
 struct SeedCheckpoint {
