@@ -616,9 +616,10 @@ fn obstacles(ctx: &mut Ctx, seeds: u64) -> Result<ObstacleResult> {
     Ok(ObstacleResult { from_zero, pretrained, warm })
 }
 
-/// The commit of the source tree this binary was built from (`-dirty` if it
-/// had uncommitted changes when the report was made), or `unknown`.
-fn git_commit() -> String {
+/// The commit of the source tree this binary was built from, with `-dirty`
+/// if tracked files other than those under `out` (the report's own folder)
+/// had uncommitted changes when the report was made; or `unknown`.
+fn git_commit(out: &std::path::Path) -> String {
     let dir = env!("CARGO_MANIFEST_DIR");
     let git = |args: &[&str]| {
         std::process::Command::new("git")
@@ -630,13 +631,15 @@ fn git_commit() -> String {
             .filter(|o| o.status.success())
             .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
     };
-    match git(&["rev-parse", "--short", "HEAD"]) {
-        Some(hash) => {
-            let dirty = git(&["status", "--porcelain", "--untracked-files=no"]).is_some_and(|s| !s.is_empty());
-            if dirty { format!("{hash}-dirty") } else { hash }
-        }
-        None => "unknown".to_string(),
-    }
+    let Some(hash) = git(&["rev-parse", "--short", "HEAD"]) else { return "unknown".to_string() };
+    let top = git(&["rev-parse", "--show-toplevel"]).map(PathBuf::from);
+    let inside = |line: &str| {
+        let (Some(top), Ok(out)) = (&top, out.canonicalize()) else { return false };
+        let path = top.join(line.get(3..).unwrap_or("").trim());
+        path.starts_with(&out)
+    };
+    let changes = git(&["status", "--porcelain", "--untracked-files=no"]).unwrap_or_default();
+    if changes.lines().any(|l| !l.trim().is_empty() && !inside(l)) { format!("{hash}-dirty") } else { hash }
 }
 
 pub fn main(args: ReproduceArgs) -> Result<()> {
@@ -970,7 +973,7 @@ fn report(
          numbers (only wall times differ). CSV files are in `data/` and `curves/`, plots in `plots/`, the resolved \
          configuration of every experiment in `configs/`.\n",
         p.name,
-        git_commit(),
+        git_commit(&ctx.out),
         wall,
         threads,
         if threads == 1 { "" } else { "s" }
