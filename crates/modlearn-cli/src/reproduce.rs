@@ -635,7 +635,8 @@ fn git_commit(out: &std::path::Path) -> String {
     let top = git(&["rev-parse", "--show-toplevel"]).map(PathBuf::from);
     let inside = |line: &str| {
         let (Some(top), Ok(out)) = (&top, out.canonicalize()) else { return false };
-        let path = top.join(line.get(3..).unwrap_or("").trim());
+        // `XY path` (or `R old -> new`): the path is the last word.
+        let path = top.join(line.split_whitespace().last().unwrap_or(""));
         path.starts_with(&out)
     };
     let changes = git(&["status", "--porcelain", "--untracked-files=no"]).unwrap_or_default();
