@@ -318,61 +318,28 @@ impl TrainArgs {
             None => what.to_string(),
         };
         let resolved = world_args.resolve().with_context(|| from("in the world settings"))?;
+        modlearn_learn::LearnOverrides {
+            algo: self.algo,
+            alpha: self.alpha,
+            tau: self.tau,
+            mask: self.mask,
+            baseline: self.baseline,
+            alpha_decay: self.alpha_decay,
+            tau_start: self.tau_start,
+            tau_episodes: self.tau_episodes,
+            normalize: self.normalize,
+            share_reward: self.share_reward,
+            share_params: self.share_params,
+            epsilon: self.epsilon,
+            gamma: self.gamma,
+            q_alpha: self.q_alpha,
+            exploration: self.exploration,
+            schedule: self.schedule.clone(),
+            stage_budget: self.stage_budget,
+            block: self.block,
+        }
+        .apply(&mut file.learn);
         let l = &mut file.learn;
-        if let Some(v) = self.algo {
-            l.algo = v;
-        }
-        if let Some(v) = self.alpha {
-            l.alpha = v;
-        }
-        if let Some(v) = self.tau {
-            l.tau = v;
-        }
-        if let Some(v) = self.mask {
-            l.mask = v;
-        }
-        if let Some(v) = self.baseline {
-            l.baseline = v;
-        }
-        if let Some(v) = self.alpha_decay {
-            l.alpha_decay = v;
-        }
-        if let Some(v) = self.tau_start {
-            l.tau_start = v;
-        }
-        if let Some(v) = self.tau_episodes {
-            l.tau_episodes = v;
-        }
-        if let Some(v) = self.normalize {
-            l.normalize = v;
-        }
-        if let Some(v) = self.share_reward {
-            l.share_reward = v;
-        }
-        if let Some(v) = self.share_params {
-            l.share_params = v;
-        }
-        if let Some(v) = self.epsilon {
-            l.q.epsilon = v;
-        }
-        if let Some(v) = self.gamma {
-            l.q.gamma = v;
-        }
-        if let Some(v) = self.q_alpha {
-            l.q.alpha = v;
-        }
-        if let Some(v) = self.exploration {
-            l.q.exploration = v;
-        }
-        if let Some(v) = &self.schedule {
-            l.schedule = Some(v.clone());
-        }
-        if let Some(v) = self.stage_budget {
-            l.stage_budget = v;
-        }
-        if let Some(v) = self.block {
-            l.convergence.block = v;
-        }
         let r = &mut file.run;
         if let Some(v) = self.episodes {
             r.episodes = v;

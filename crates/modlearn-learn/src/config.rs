@@ -408,3 +408,77 @@ impl LearnConfig {
         Ok(())
     }
 }
+
+/// Learning settings given explicitly (command-line flags, Python keyword
+/// arguments): each one that is set replaces the config's value. One place,
+/// so that every front end applies them alike.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LearnOverrides {
+    /// `algo`.
+    pub algo: Option<Algo>,
+    /// `alpha`.
+    pub alpha: Option<f64>,
+    /// `tau`.
+    pub tau: Option<f64>,
+    /// `mask`.
+    pub mask: Option<Mask>,
+    /// `baseline`.
+    pub baseline: Option<f64>,
+    /// `alpha_decay`.
+    pub alpha_decay: Option<u64>,
+    /// `tau_start`.
+    pub tau_start: Option<f64>,
+    /// `tau_episodes`.
+    pub tau_episodes: Option<u64>,
+    /// `normalize`.
+    pub normalize: Option<crate::gaps::Normalize>,
+    /// `share_reward`.
+    pub share_reward: Option<u32>,
+    /// `share_params`.
+    pub share_params: Option<f64>,
+    /// `q.epsilon`.
+    pub epsilon: Option<f64>,
+    /// `q.gamma`.
+    pub gamma: Option<f64>,
+    /// `q.alpha`.
+    pub q_alpha: Option<f64>,
+    /// `q.exploration`.
+    pub exploration: Option<crate::qlearn::Exploration>,
+    /// `schedule`.
+    pub schedule: Option<Vec<usize>>,
+    /// `stage_budget`.
+    pub stage_budget: Option<u64>,
+    /// `convergence.block`.
+    pub block: Option<usize>,
+}
+
+impl LearnOverrides {
+    /// Replaces every value of `config` that is set here.
+    pub fn apply(&self, config: &mut LearnConfig) {
+        fn set<T: Clone>(slot: &mut T, value: &Option<T>) {
+            if let Some(v) = value {
+                *slot = v.clone();
+            }
+        }
+        set(&mut config.algo, &self.algo);
+        set(&mut config.alpha, &self.alpha);
+        set(&mut config.tau, &self.tau);
+        set(&mut config.mask, &self.mask);
+        set(&mut config.baseline, &self.baseline);
+        set(&mut config.alpha_decay, &self.alpha_decay);
+        set(&mut config.tau_start, &self.tau_start);
+        set(&mut config.tau_episodes, &self.tau_episodes);
+        set(&mut config.normalize, &self.normalize);
+        set(&mut config.share_reward, &self.share_reward);
+        set(&mut config.share_params, &self.share_params);
+        set(&mut config.q.epsilon, &self.epsilon);
+        set(&mut config.q.gamma, &self.gamma);
+        set(&mut config.q.alpha, &self.q_alpha);
+        set(&mut config.q.exploration, &self.exploration);
+        if self.schedule.is_some() {
+            config.schedule = self.schedule.clone();
+        }
+        set(&mut config.stage_budget, &self.stage_budget);
+        set(&mut config.convergence.block, &self.block);
+    }
+}

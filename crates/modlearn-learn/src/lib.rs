@@ -56,8 +56,8 @@ mod trainer;
 
 pub use config::{
     Algo, BEST_ALPHA, BEST_ALPHA_DECAY, BEST_BASELINE, BEST_DGAPS_ALPHA, BEST_SHARE_PARAMS, BEST_SHARE_REWARD,
-    BEST_TAU_EPISODES, BEST_TAU_START, ConvergenceConfig, DEFAULT_ALPHA, DEFAULT_STAGE_BUDGET, LearnConfig, Preset,
-    ShapeSpec, WorldSpec,
+    BEST_TAU_EPISODES, BEST_TAU_START, ConvergenceConfig, DEFAULT_ALPHA, DEFAULT_STAGE_BUDGET, LearnConfig,
+    LearnOverrides, Preset, ShapeSpec, WorldSpec,
 };
 pub use convergence::{
     Convergence, ConvergenceParams, ConvergenceReport, block_means, convergence, is_plateau, plateau_at_end,

@@ -6,8 +6,8 @@
 
 use crate::setup::{Resolved, WorldOpts};
 use modlearn_learn::{
-    Algo, EvalMode, Exploration, LearnConfig, Mask, Normalize, PolicyFile, Preset, SeedRun, TrainSummary, Trainer,
-    mean_std,
+    Algo, EvalMode, Exploration, LearnConfig, LearnOverrides, Mask, Normalize, PolicyFile, Preset, SeedRun,
+    TrainSummary, Trainer, mean_std,
 };
 use modlearn_sim::{
     Controller, ObservationMode, RandomController, RuleTable, TraceWriter, World, percent_of_t, rng_from_seed,
@@ -48,66 +48,39 @@ fn value_error(e: impl std::fmt::Display) -> PyErr {
 
 impl LearnOpts {
     fn resolve(&self, n: usize, turns: u32) -> PyResult<LearnConfig> {
+        fn parse<T: std::str::FromStr>(v: &Option<String>) -> PyResult<Option<T>>
+        where
+            T::Err: std::fmt::Display,
+        {
+            v.as_deref().map(|s| s.parse::<T>().map_err(value_error)).transpose()
+        }
         // As the CLI: defaults < preset < explicit keys.
-        let algo = match &self.algo {
-            Some(v) => v.parse::<Algo>().map_err(value_error)?,
-            None => Algo::default(),
+        let algo: Option<Algo> = parse(&self.algo)?;
+        let mut l = match parse::<Preset>(&self.preset)? {
+            Some(p) => LearnConfig::preset(p, algo.unwrap_or_default()),
+            None => LearnConfig::default(),
         };
-        let mut l = match &self.preset {
-            Some(p) => LearnConfig::preset(p.parse::<Preset>().map_err(value_error)?, algo),
-            None => LearnConfig { algo, ..LearnConfig::default() },
-        };
-        if let Some(v) = self.baseline {
-            l.baseline = v;
+        LearnOverrides {
+            algo,
+            alpha: self.alpha,
+            tau: self.tau,
+            mask: parse::<Mask>(&self.mask)?,
+            baseline: self.baseline,
+            alpha_decay: self.alpha_decay,
+            tau_start: self.tau_start,
+            tau_episodes: self.tau_episodes,
+            normalize: parse::<Normalize>(&self.normalize)?,
+            share_reward: self.share_reward,
+            share_params: self.share_params,
+            epsilon: self.epsilon,
+            gamma: self.gamma,
+            q_alpha: self.q_alpha,
+            exploration: parse::<Exploration>(&self.exploration)?,
+            schedule: self.schedule.clone(),
+            stage_budget: self.stage_budget,
+            block: self.block,
         }
-        if let Some(v) = self.alpha_decay {
-            l.alpha_decay = v;
-        }
-        if let Some(v) = self.tau_start {
-            l.tau_start = v;
-        }
-        if let Some(v) = self.tau_episodes {
-            l.tau_episodes = v;
-        }
-        if let Some(v) = &self.normalize {
-            l.normalize = v.parse::<Normalize>().map_err(value_error)?;
-        }
-        if let Some(v) = self.share_reward {
-            l.share_reward = v;
-        }
-        if let Some(v) = self.share_params {
-            l.share_params = v;
-        }
-        if let Some(v) = self.alpha {
-            l.alpha = v;
-        }
-        if let Some(v) = self.tau {
-            l.tau = v;
-        }
-        if let Some(v) = &self.mask {
-            l.mask = v.parse::<Mask>().map_err(value_error)?;
-        }
-        if let Some(v) = self.epsilon {
-            l.q.epsilon = v;
-        }
-        if let Some(v) = self.gamma {
-            l.q.gamma = v;
-        }
-        if let Some(v) = self.q_alpha {
-            l.q.alpha = v;
-        }
-        if let Some(v) = &self.exploration {
-            l.q.exploration = v.parse::<Exploration>().map_err(value_error)?;
-        }
-        if let Some(v) = &self.schedule {
-            l.schedule = Some(v.clone());
-        }
-        if let Some(v) = self.stage_budget {
-            l.stage_budget = v;
-        }
-        if let Some(v) = self.block {
-            l.convergence.block = v;
-        }
+        .apply(&mut l);
         // As the CLI: every default made explicit (this changes no number).
         l.convergence.epsilon = Some(l.convergence.resolve(turns).epsilon);
         if l.algo == Algo::Igaps {
