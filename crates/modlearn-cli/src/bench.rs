@@ -1,9 +1,50 @@
-//! `modlearn bench`: simulator speed under the random controller.
+//! `modlearn bench`: simulator speed under the random controller, plain
+//! (observe, choose, move) and masked (observe, legal actions, choose among
+//! them, move: the simulator's share of a masked learner's decision).
 
 use anyhow::Result;
-use clap::Args;
-use modlearn_sim::{MotionModel, Pos, RandomController, World, WorldConfig, default_shape, rng_from_seed};
+use clap::{Args, ValueEnum};
+use modlearn_sim::{
+    Action, Controller, Decision, MotionModel, Pos, RandomController, SimRng, World, WorldConfig, below, default_shape,
+    rng_from_seed,
+};
 use std::time::Instant;
+
+/// Which decision a benchmark row times.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BenchMask {
+    /// A uniform action of the nine (the plain action).
+    None,
+    /// A uniform action among the legal ones (`Decision::legal_actions`).
+    Illegal,
+}
+
+impl BenchMask {
+    fn name(self) -> &'static str {
+        match self {
+            BenchMask::None => "none",
+            BenchMask::Illegal => "illegal",
+        }
+    }
+}
+
+/// Picks uniformly among the legal actions: the masked decision.
+struct RandomLegal;
+
+impl Controller for RandomLegal {
+    #[inline]
+    fn act(&mut self, decision: &mut Decision<'_>, rng: &mut SimRng) -> Action {
+        let legal = decision.legal_actions().bits() as u32;
+        // The k-th set bit for a uniform k.
+        let mut k = below(rng, legal.count_ones());
+        let mut bits = legal;
+        while k > 0 {
+            bits &= bits - 1;
+            k -= 1;
+        }
+        Action::ALL[bits.trailing_zeros() as usize]
+    }
+}
 
 /// Flags of `modlearn bench`.
 #[derive(Args, Debug)]
@@ -14,6 +55,10 @@ pub struct BenchArgs {
     /// Motion models to measure, comma-separated
     #[arg(long, value_delimiter = ',', default_value = "free,sliding")]
     pub motion: Vec<MotionModel>,
+    /// Decisions to time, comma-separated: none (a uniform action of nine)
+    /// and illegal (a uniform legal action, after `legal_actions`)
+    #[arg(long, value_delimiter = ',', default_value = "none,illegal")]
+    pub mask: Vec<BenchMask>,
     /// Module-actions to run per measurement (each repeat)
     #[arg(long, default_value_t = 20_000_000)]
     pub actions: u64,
@@ -32,50 +77,57 @@ pub fn main(args: BenchArgs) -> Result<()> {
     anyhow::ensure!(args.repeats > 0 && args.actions > 0, "--repeats and --actions must be positive");
     let mut rows = Vec::new();
     for &motion in &args.motion {
-        for &n in &args.modules {
-            anyhow::ensure!(n > 0, "module counts must be positive");
-            let config = WorldConfig { motion, turns: args.turns, ..WorldConfig::default() };
-            let mut world = World::new(config, &[], &default_shape(n, Pos::new(0, 0)))?;
-            let per_episode = n as u64 * args.turns as u64;
-            let episodes = args.actions.div_ceil(per_episode).max(1);
-            let mut rates = Vec::new();
-            let mut searches = 0;
-            for r in 0..args.repeats {
-                let mut rng = rng_from_seed(r as u64 + 1);
-                let before = world.search_calls();
-                let t = Instant::now();
-                let mut sink = 0.0;
-                for _ in 0..episodes {
-                    sink += world.run_episode(&mut RandomController, &mut rng, &mut ()).reward;
+        for &mask in &args.mask {
+            for &n in &args.modules {
+                anyhow::ensure!(n > 0, "module counts must be positive");
+                let config = WorldConfig { motion, turns: args.turns, ..WorldConfig::default() };
+                let mut world = World::new(config, &[], &default_shape(n, Pos::new(0, 0)))?;
+                let per_episode = n as u64 * args.turns as u64;
+                let episodes = args.actions.div_ceil(per_episode).max(1);
+                let mut rates = Vec::new();
+                let mut searches = 0;
+                for r in 0..args.repeats {
+                    let mut rng = rng_from_seed(r as u64 + 1);
+                    let before = world.search_calls();
+                    let t = Instant::now();
+                    let mut sink = 0.0;
+                    for _ in 0..episodes {
+                        sink += match mask {
+                            BenchMask::None => world.run_episode(&mut RandomController, &mut rng, &mut ()).reward,
+                            BenchMask::Illegal => world.run_episode(&mut RandomLegal, &mut rng, &mut ()).reward,
+                        };
+                    }
+                    let secs = t.elapsed().as_secs_f64();
+                    std::hint::black_box(sink);
+                    rates.push((episodes * per_episode) as f64 / secs);
+                    searches = world.search_calls() - before;
                 }
-                let secs = t.elapsed().as_secs_f64();
-                std::hint::black_box(sink);
-                rates.push((episodes * per_episode) as f64 / secs);
-                searches = world.search_calls() - before;
-            }
-            rates.sort_by(|a, b| a.total_cmp(b));
-            let median = rates[rates.len() / 2];
-            let actions = episodes * per_episode;
-            rows.push(serde_json::json!({
-                "motion": motion.name(),
-                "modules": n,
-                "actions_per_sec": median,
-                "ns_per_action": 1e9 / median,
-                "min_actions_per_sec": rates[0],
-                "max_actions_per_sec": rates[rates.len() - 1],
-                "repeats": args.repeats,
-                "actions_per_repeat": actions,
-                "search_fraction": searches as f64 / actions as f64,
-            }));
-            if !args.json {
-                eprintln!(
-                    "{:<8} {:>6} modules: {:>7.2} M actions/s ({:>6.1} ns/action; {:.4}% of actions searched)",
-                    motion.name(),
-                    n,
-                    median / 1e6,
-                    1e9 / median,
-                    100.0 * searches as f64 / actions as f64
-                );
+                rates.sort_by(|a, b| a.total_cmp(b));
+                let median = rates[rates.len() / 2];
+                let actions = episodes * per_episode;
+                rows.push(serde_json::json!({
+                    "motion": motion.name(),
+                    "mask": mask.name(),
+                    "modules": n,
+                    "actions_per_sec": median,
+                    "ns_per_action": 1e9 / median,
+                    "min_actions_per_sec": rates[0],
+                    "max_actions_per_sec": rates[rates.len() - 1],
+                    "repeats": args.repeats,
+                    "actions_per_repeat": actions,
+                    "search_fraction": searches as f64 / actions as f64,
+                }));
+                if !args.json {
+                    eprintln!(
+                        "{:<8} {:<8} {:>6} modules: {:>7.2} M actions/s ({:>6.1} ns/action; {:.4}% of actions searched)",
+                        motion.name(),
+                        mask.name(),
+                        n,
+                        median / 1e6,
+                        1e9 / median,
+                        100.0 * searches as f64 / actions as f64
+                    );
+                }
             }
         }
     }

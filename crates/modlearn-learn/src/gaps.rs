@@ -256,7 +256,7 @@ fn choose(
         Mask::Illegal => {
             let legal = decision.legal_actions();
             let (a, p) = table.sample_masked(o, legal, rng);
-            counts.record_expected(o, &p);
+            counts.record_expected(o, p);
             a
         }
     };

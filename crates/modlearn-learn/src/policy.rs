@@ -93,6 +93,11 @@ fn last_positive(c: &[f64; NUM_ACTIONS]) -> usize {
 /// scan of nine running sums: no `exp` in the hot loop. The running sums are
 /// kept apart from the weights so that the sampling path touches one compact
 /// array (18 KB for 256 observations, which stays in the L1 cache).
+///
+/// With masking, each row also remembers the masked distribution of the
+/// last legal set it was sampled under (the legal set of an observation is
+/// usually the same from one visit to the next), so that a repeated draw
+/// costs no divisions; it is built only once masked sampling is used.
 #[derive(Clone, Debug)]
 pub struct BoltzmannTable {
     tau: f64,
@@ -101,6 +106,19 @@ pub struct BoltzmannTable {
     cumulative: Vec<[f64; NUM_ACTIONS]>,
     weight: Vec<[f64; NUM_ACTIONS]>,
     dirty: Vec<bool>,
+    masked: Vec<MaskedRow>,
+}
+
+/// A row's masked distribution under one legal set.
+#[derive(Clone, Copy, Debug, Default)]
+struct MaskedRow {
+    /// The legal set's bits; 0 (no set holds no `Nop`) when empty or stale.
+    legal: u16,
+    /// The masked distribution, as [`masked`] computes it.
+    p: [f64; NUM_ACTIONS],
+    /// Its running sums over the actions of positive probability, as
+    /// [`pick_probabilities`] adds them up.
+    sums: [f64; NUM_ACTIONS],
 }
 
 impl PartialEq for BoltzmannTable {
@@ -126,6 +144,7 @@ impl BoltzmannTable {
             cumulative: vec![[0.0; NUM_ACTIONS]; n],
             weight: vec![[0.0; NUM_ACTIONS]; n],
             dirty: vec![true; n],
+            masked: Vec::new(),
         }
     }
 
@@ -187,6 +206,9 @@ impl BoltzmannTable {
         self.cumulative[o] = running_sums(&w);
         self.weight[o] = w;
         self.dirty[o] = false;
+        if let Some(m) = self.masked.get_mut(o) {
+            m.legal = 0;
+        }
     }
 
     /// `π(·|o)`, summing to 1.
@@ -212,13 +234,36 @@ impl BoltzmannTable {
         Action::ALL[pick(c, u * c[NUM_ACTIONS - 1])]
     }
 
-    /// Samples from the masked distribution over `legal` with one uniform draw,
-    /// and returns that distribution too (for the masked gradient).
+    /// Samples from the masked distribution over `legal` (which must contain
+    /// `Nop`) with one uniform draw, and returns that distribution too (for
+    /// the masked gradient). The same draw as picking from
+    /// [`BoltzmannTable::masked_probabilities`] with [`pick_probabilities`].
     #[inline]
-    pub fn sample_masked(&mut self, o: usize, legal: ActionSet, rng: &mut SimRng) -> (Action, [f64; NUM_ACTIONS]) {
+    pub fn sample_masked(&mut self, o: usize, legal: ActionSet, rng: &mut SimRng) -> (Action, &[f64; NUM_ACTIONS]) {
         let u = unit(rng);
-        let p = self.masked_probabilities(o, legal);
-        (Action::ALL[pick_probabilities(&p, u)], p)
+        self.refresh(o);
+        if self.masked.is_empty() {
+            self.masked = vec![MaskedRow::default(); self.theta.len()];
+        }
+        if self.masked[o].legal != legal.bits() {
+            self.remember_masked(o, legal);
+        }
+        let row = &self.masked[o];
+        (Action::ALL[pick_sums(&row.p, &row.sums, u)], &row.p)
+    }
+
+    #[inline(never)]
+    fn remember_masked(&mut self, o: usize, legal: ActionSet) {
+        let row = &mut self.masked[o];
+        row.p = masked(&self.weight[o], &self.theta[o], self.inv_tau, legal);
+        // Adding an action's zero probability leaves a sum as it was, so
+        // these are the sums `pick_probabilities` forms over the positive ones.
+        let mut sum = 0.0;
+        for a in 0..NUM_ACTIONS {
+            sum += row.p[a];
+            row.sums[a] = sum;
+        }
+        row.legal = legal.bits();
     }
 
     /// The action of largest `θ[o][·]` (ties: NOP if it is among them, else the lowest index).
@@ -242,13 +287,15 @@ fn masked(
     inv_tau: f64,
     legal: ActionSet,
 ) -> [f64; NUM_ACTIONS] {
+    // Branch-free: an illegal action's weight times 0 adds nothing to the
+    // total (the legal weights are summed in the same order), and 0 divided
+    // by the total stays 0.
+    let keep: [f64; NUM_ACTIONS] = std::array::from_fn(|a| f64::from((legal.bits() >> a) & 1));
     let mut p = [0.0; NUM_ACTIONS];
     let mut total = 0.0;
     for a in 0..NUM_ACTIONS {
-        if legal.contains(Action::ALL[a]) {
-            p[a] = weight[a];
-            total += p[a];
-        }
+        p[a] = weight[a] * keep[a];
+        total += p[a];
     }
     if total < 1e-200 {
         let max = (0..NUM_ACTIONS)
@@ -358,6 +405,20 @@ pub(crate) fn pick_probabilities(p: &[f64; NUM_ACTIONS], u: f64) -> usize {
         }
     }
     last
+}
+
+/// [`pick_probabilities`] from the running sums `sums` of `p` (as it adds
+/// them up): the first action whose running sum exceeds `u`, which always
+/// has positive probability (an action of zero probability repeats the sum
+/// before it, and the first sum is at least 0 ≤ `u`); if none does
+/// (rounding), the last action of positive probability, as there.
+#[inline]
+fn pick_sums(p: &[f64; NUM_ACTIONS], sums: &[f64; NUM_ACTIONS], u: f64) -> usize {
+    let mut a = 0;
+    for s in &sums[..NUM_ACTIONS - 1] {
+        a += usize::from(u >= *s);
+    }
+    if u < sums[NUM_ACTIONS - 1] { a } else { (0..NUM_ACTIONS).rev().find(|&a| p[a] > 0.0).unwrap_or(NUM_ACTIONS - 1) }
 }
 
 /// Index of the largest value among `allowed` (ties: NOP if it is among them, else the lowest index).

@@ -1,14 +1,13 @@
 //! Exact connectivity of a small robot on one machine word.
 //!
-//! When the ring test and the local window test around a mover cannot decide
-//! a move, the robot's connectivity after the move has to be decided from the
-//! whole robot. For a small robot whose bounding box fits in 64 or 128 bits,
-//! the robot is drawn as a bit board (one bit per cell of its bounding box,
-//! row-major, each row followed by one always-zero pad bit) and flood-filled
-//! from the mover's new cell with a handful of shifts and masks per step. The
-//! robot is one piece iff the fill reaches every module. This is the plain
-//! breadth-first search of [`crate::reference::is_connected`] done on a whole
-//! frontier at once, so it is exact; `tests/it/differential.rs` checks it
+//! When the ring table and the window around a mover cannot decide its moves
+//! (`world/legality.rs`), the pieces of the robot without the mover have to be
+//! found in the whole robot. For a small robot whose bounding box fits in 64
+//! or 128 bits, the robot is drawn as a bit board (one bit per cell of its
+//! bounding box, row-major, each row followed by one always-zero pad bit) and
+//! flood-filled from each piece with a handful of shifts and masks per step.
+//! This is the plain breadth-first search of [`crate::reference`] done on a
+//! whole frontier at once, so it is exact; `tests/it/legality.rs` checks it
 //! against the reference.
 //!
 //! Why the pad bit makes the shifts safe: with `stride = width + 1`, shifting
@@ -19,8 +18,8 @@
 //! to the row above or below; bits shifted out of the word are cells outside
 //! the bounding box, which hold no module.
 
-use crate::geometry::Pos;
-use std::ops::{BitAnd, BitOr, BitXor, Shl, Shr};
+use crate::geometry::{Direction, Pos};
+use std::ops::{BitAnd, BitOr, BitXor, Not, Shl, Shr};
 
 /// Robots of at most this many modules are decided on a bit board when
 /// their bounding box fits (above it, the per-move cost of drawing the whole
@@ -35,24 +34,22 @@ trait Board:
     + BitOr<Output = Self>
     + BitAnd<Output = Self>
     + BitXor<Output = Self>
+    + Not<Output = Self>
     + Shl<u32, Output = Self>
     + Shr<u32, Output = Self>
 {
     const ZERO: Self;
     const ONE: Self;
-    const BITS: u32;
 }
 
 impl Board for u64 {
     const ZERO: u64 = 0;
     const ONE: u64 = 1;
-    const BITS: u32 = u64::BITS;
 }
 
 impl Board for u128 {
     const ZERO: u128 = 0;
     const ONE: u128 = 1;
-    const BITS: u32 = u128::BITS;
 }
 
 /// A box of cells `[xmin, xmax] × [ymin, ymax]` that holds every module: the
@@ -89,53 +86,126 @@ impl Bounds {
     }
 }
 
-/// Whether the robot on `cells`, after the module at `from` moved to the empty
-/// cell `to`, is one connected piece (8-neighbourhood with `moore`, else
-/// 4-neighbourhood). `bounds` must hold every cell of `cells`. `None` if
-/// `bounds` (widened to hold `to`) does not fit in 128 bits (the caller then
-/// tightens the bounds or searches the lattice).
+/// Which of the moves of the module at `from` towards the directions in
+/// `targets` (bit `d` = direction `d`; the target cells must be empty) keep
+/// the robot on `cells` one connected piece, as a mask of the same kind.
+/// `groups` are the cells next to `from` (as direction bits) that every
+/// piece of the robot without the mover holds one of, grouped by the ring
+/// pieces they lie in, at least two groups ([`crate::rules::RequiredPieces`]).
+/// `bounds` must hold every cell of `cells`; `None` if the box around them
+/// and `from`'s neighbours does not fit in 128 bits.
+///
+/// All moves are decided by one analysis of the robot without the mover: a
+/// flood grows from each group in turn; two that meet are one piece; one that
+/// stops growing is a whole piece; once at most one still grows, the cells
+/// no finished flood holds are the last piece. A move to `q` is legal iff
+/// `q` touches every piece (then the mover joins them all; a piece it does
+/// not touch would be cut off).
 #[inline]
-pub(crate) fn connected_after_move(cells: &[Pos], bounds: Bounds, from: Pos, to: Pos, moore: bool) -> Option<bool> {
-    let Bounds { xmin, xmax, ymin, ymax } = bounds.with(to);
-    debug_assert!(cells.iter().all(|p| (xmin..=xmax).contains(&p.x) && (ymin..=ymax).contains(&p.y)));
-    let stride = (xmax - xmin + 2) as u32;
-    let bits = stride * (ymax - ymin + 1) as u32;
-    // `stride < BITS` as well keeps every shift amount below the word size.
+pub(crate) fn legal_targets(
+    cells: &[Pos],
+    bounds: Bounds,
+    from: Pos,
+    groups: &[u8],
+    targets: u8,
+    moore: bool,
+) -> Option<u8> {
+    let b = bounds.with(Pos::new(from.x - 1, from.y - 1)).with(Pos::new(from.x + 1, from.y + 1));
+    let stride = (b.xmax - b.xmin + 2) as u32;
+    let bits = stride * (b.ymax - b.ymin + 1) as u32;
     if bits <= u64::BITS && stride < u64::BITS {
-        Some(connected_on::<u64>(cells, from, to, moore, xmin, ymin, stride))
+        Some(legal_targets_on::<u64>(cells, b, from, groups, targets, moore, stride))
     } else if bits <= u128::BITS && stride < u128::BITS {
-        Some(connected_on::<u128>(cells, from, to, moore, xmin, ymin, stride))
+        Some(legal_targets_on::<u128>(cells, b, from, groups, targets, moore, stride))
     } else {
         None
     }
 }
 
 #[inline]
-fn connected_on<B: Board>(cells: &[Pos], from: Pos, to: Pos, moore: bool, xmin: i32, ymin: i32, stride: u32) -> bool {
-    let bit = |p: Pos| B::ONE << ((p.y - ymin) as u32 * stride + (p.x - xmin) as u32);
-    debug_assert!(stride < B::BITS);
+fn legal_targets_on<B: Board>(
+    cells: &[Pos],
+    b: Bounds,
+    from: Pos,
+    groups: &[u8],
+    targets: u8,
+    moore: bool,
+    stride: u32,
+) -> u8 {
+    let bit = |p: Pos| B::ONE << ((p.y - b.ymin) as u32 * stride + (p.x - b.xmin) as u32);
+    let around = |dirs: u8| {
+        Direction::ALL.iter().filter(|d| dirs & (1 << d.index()) != 0).fold(B::ZERO, |acc, &d| acc | bit(from.step(d)))
+    };
     let mut occ = B::ZERO;
     for &p in cells {
         occ = occ | bit(p);
     }
-    // The mover leaves `from` (a module cell, so its bit is set: xor clears
-    // it) for `to` (an empty cell).
-    let seed = bit(to);
-    occ = (occ ^ bit(from)) | seed;
-    flood(occ, seed, stride, moore) == occ
+    occ = occ ^ bit(from);
+    let n = groups.len();
+    debug_assert!((2..=4).contains(&n));
+    let mut fronts = [B::ZERO; 4];
+    for (front, &g) in fronts.iter_mut().zip(groups) {
+        *front = around(g);
+    }
+    // Bits of the fronts that stopped growing (whole pieces) and of those
+    // merged into another.
+    let (mut finished, mut merged) = (0u8, 0u8);
+    let mut growing = n;
+    'grow: while growing > 1 {
+        for i in 0..n {
+            if (finished | merged) & (1 << i) != 0 {
+                continue;
+            }
+            let mut grown = neighbours(fronts[i], stride, moore) & occ;
+            if grown == fronts[i] {
+                finished |= 1 << i;
+                growing -= 1;
+                if growing <= 1 {
+                    break 'grow;
+                }
+                continue;
+            }
+            for (j, &front) in fronts[..n].iter().enumerate() {
+                if j != i && merged & (1 << j) == 0 && grown & front != B::ZERO {
+                    debug_assert!(finished & (1 << j) == 0, "a whole piece met another flood");
+                    grown = grown | front;
+                    merged |= 1 << j;
+                    growing -= 1;
+                }
+            }
+            fronts[i] = grown;
+            if growing <= 1 {
+                break 'grow;
+            }
+        }
+    }
+    let mut whole = [B::ZERO; 4];
+    let mut pieces = 0;
+    let mut rest = occ;
+    for (i, &front) in fronts[..n].iter().enumerate() {
+        if finished & (1 << i) != 0 {
+            whole[pieces] = front;
+            pieces += 1;
+            rest = rest & !front;
+        }
+    }
+    let mut legal = 0u8;
+    for dir in Direction::ALL {
+        if targets & (1 << dir.index()) == 0 {
+            continue;
+        }
+        let near = neighbours(bit(from.step(dir)), stride, moore);
+        if near & rest != B::ZERO && whole[..pieces].iter().all(|&piece| piece & near != B::ZERO) {
+            legal |= 1 << dir.index();
+        }
+    }
+    legal
 }
 
-/// The cells of `occ` reachable from `seed` through `occ`.
+/// The cells next to the cells of `cells` (8-neighbourhood with `moore`,
+/// else 4-neighbourhood), and the cells themselves.
 #[inline]
-fn flood<B: Board>(occ: B, seed: B, stride: u32, moore: bool) -> B {
-    let mut fill = seed;
-    loop {
-        let h = fill | (fill << 1) | (fill >> 1);
-        let grown =
-            if moore { h | (h << stride) | (h >> stride) } else { h | (fill << stride) | (fill >> stride) } & occ;
-        if grown == fill {
-            return fill;
-        }
-        fill = grown;
-    }
+fn neighbours<B: Board>(cells: B, stride: u32, moore: bool) -> B {
+    let h = cells | (cells << 1) | (cells >> 1);
+    if moore { h | (h << stride) | (h >> stride) } else { h | (cells << stride) | (cells >> stride) }
 }

@@ -4,7 +4,7 @@
 use crate::config::ModuleOrder;
 use crate::geometry::{Action, ActionSet, Pos};
 use crate::random::{SimRng, below};
-use crate::world::{ModuleId, MoveOutcome, Observation, World};
+use crate::world::{ModuleId, MoveOutcome, Observation, RingRead, World};
 
 /// What a controller sees when it is asked for a module's action.
 pub struct Decision<'a> {
@@ -12,6 +12,10 @@ pub struct Decision<'a> {
     module: ModuleId,
     observation: Observation,
     turn: u32,
+    ring: RingRead,
+    /// The legal actions, once asked for: the move is then executed without
+    /// being decided again.
+    legal: Option<ActionSet>,
 }
 
 impl Decision<'_> {
@@ -39,10 +43,20 @@ impl Decision<'_> {
         self.world.position(self.module)
     }
 
-    /// The actions that are physically possible now (`Nop` always is). This
-    /// costs up to eight move checks; controllers that do not mask never call it.
+    /// The actions that are physically possible now (`Nop` always is): one
+    /// ring lookup, and one analysis of the robot when the ring cannot decide
+    /// every move ([`World::legal_actions`]). Asked twice, it answers from
+    /// memory; the chosen move is then not decided again.
+    #[inline]
     pub fn legal_actions(&mut self) -> ActionSet {
-        self.world.legal_actions(self.module)
+        match self.legal {
+            Some(legal) => legal,
+            None => {
+                let legal = self.world.legal_actions_with_code(self.module, self.ring);
+                self.legal = Some(legal);
+                legal
+            }
+        }
     }
 
     /// The world, read-only.
@@ -226,11 +240,15 @@ impl World {
             for &id in &buf.order {
                 let module = ModuleId(id);
                 let (observation, ring) = self.observe_with_code(module);
-                let mut decision = Decision { world: self, module, observation, turn };
+                let mut decision = Decision { world: self, module, observation, turn, ring, legal: None };
                 let action = controller.act(&mut decision, rng);
                 // The controller cannot change the cells (see `try_move_with_code`),
-                // so the ring read for the observation is still the mover's ring.
-                let outcome = self.try_move_with_code(module, action, ring);
+                // so the ring read for the observation is still the mover's
+                // ring, and legal actions it asked for are still legal.
+                let outcome = match decision.legal {
+                    None => self.try_move_with_code(module, action, ring),
+                    Some(legal) => self.apply_decided(module, action, ring, legal.contains(action)),
+                };
                 observer.action(self, &ActionEvent { turn, module, observation, action, outcome });
             }
         }

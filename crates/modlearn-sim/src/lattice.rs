@@ -4,11 +4,13 @@
 use crate::geometry::{OFFSETS, Pos};
 use crate::rules::{EMPTY, MODULE, POW3, SOLID};
 
-/// World `y` of the window's first row: two rows of ground are stored so that
-/// the ring of any module, and the cells below it, are always inside the window.
-const Y0: i32 = -2;
-/// How close to the window's edge a module may come before the window grows.
-const MARGIN: i32 = 3;
+/// World `y` of the window's first row: four rows of ground are stored so
+/// that the 9×9 neighbourhood of any module (the largest a move check reads,
+/// see `world/window.rs`) is always inside the window.
+const Y0: i32 = -4;
+/// How close to the window's edge a module may come before the window grows
+/// (again so that its 9×9 neighbourhood is inside).
+const MARGIN: i32 = 4;
 
 /// What a cell holds (SPEC section 1), with ground reported as its own kind.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -39,6 +41,9 @@ pub struct Lattice {
     height: usize,
     x0: i32,
     ring: [isize; 8],
+    /// The offsets of the 5×5 window's cells (row by row from the bottom
+    /// left, as [`crate::rules::window_index`] numbers them).
+    window: [isize; 25],
 }
 
 impl Lattice {
@@ -48,14 +53,22 @@ impl Lattice {
         let x0 = xmin - 2 * MARGIN;
         let width = (xmax - x0 + 2 * MARGIN + 1) as usize;
         let height = (ymax - Y0 + 2 * MARGIN + 1) as usize;
-        let mut lattice =
-            Lattice { cells: vec![EMPTY; width * height], rings: Vec::new(), width, height, x0, ring: [0; 8] };
+        let mut lattice = Lattice {
+            cells: vec![EMPTY; width * height],
+            rings: Vec::new(),
+            width,
+            height,
+            x0,
+            ring: [0; 8],
+            window: [0; 25],
+        };
         lattice.fill_ground();
         for &o in obstacles {
             let i = lattice.index(o);
             lattice.cells[i] = SOLID;
         }
         lattice.ring = ring_offsets(width);
+        lattice.window = window_offsets(width);
         lattice.recompute_rings();
         lattice
     }
@@ -80,14 +93,6 @@ impl Lattice {
     #[inline]
     pub(crate) fn code(&self, i: usize) -> u8 {
         self.cells[i]
-    }
-
-    /// Sets a cell's code *without* updating its neighbours' ring codes: only
-    /// for a search's trial move, which must put the cell back before any
-    /// ring code is read again.
-    #[inline]
-    pub(crate) fn set_code_for_trial(&mut self, i: usize, code: u8) {
-        self.cells[i] = code;
     }
 
     /// Puts a module on the empty cell `i`, `MARGIN` cells or more inside
@@ -154,16 +159,22 @@ impl Lattice {
         }
     }
 
-    /// The five codes starting at cell index `i`.
+    /// The cells' codes, row by row.
     #[inline]
-    pub(crate) fn row5(&self, i: usize) -> &[u8; 5] {
-        self.cells[i..i + 5].try_into().expect("five cells")
+    pub(crate) fn codes(&self) -> &[u8] {
+        &self.cells
     }
 
     /// The distance in cell indices between two rows.
     #[inline]
     pub(crate) fn row_stride(&self) -> usize {
         self.width
+    }
+
+    /// The window offsets of the 5×5 cells around a cell.
+    #[inline]
+    pub(crate) fn window(&self) -> &[isize; 25] {
+        &self.window
     }
 
     /// The window offsets of the 8 ring cells, in observation order.
@@ -246,8 +257,13 @@ impl Lattice {
         self.x0 -= add_left;
         self.fill_ground();
         self.ring = ring_offsets(width);
+        self.window = window_offsets(width);
         self.recompute_rings();
     }
+}
+
+fn window_offsets(width: usize) -> [isize; 25] {
+    std::array::from_fn(|w| ((w / 5) as isize - 2) * width as isize + (w % 5) as isize - 2)
 }
 
 fn ring_offsets(width: usize) -> [isize; 8] {

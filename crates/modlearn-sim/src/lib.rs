@@ -47,9 +47,7 @@ pub use scenario::{Scenario, ScenarioError, ScenarioProblem};
 pub use shape::{default_dimensions, default_shape};
 pub use stepper::Stepper;
 pub use trace::{TraceWriter, header_line, json_number};
-pub use world::{ModuleId, MoveOutcome, Observation, World};
-
-pub(crate) const EMPTY_CODE: u8 = rules::EMPTY;
+pub use world::{LegalityStats, ModuleId, MoveOutcome, Observation, World};
 
 /// Why a world could not be set up: an impossible robot or obstacle field.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]

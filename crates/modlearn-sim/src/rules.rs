@@ -39,12 +39,64 @@ pub(crate) enum Verdict {
 }
 
 pub(crate) struct MoveTables {
-    /// `[model][code][direction]`, a [`Verdict`] as `u8`.
-    pub(crate) verdicts: [Box<[[u8; 8]; RING_CODES]>; 2],
+    /// `[model][code]`: the verdicts on all eight moves of a ring.
+    pub(crate) verdicts: [Box<VerdictTable>; 2],
     /// Ternary ring code to binary observation.
     pub(crate) to_binary: Box<[u8]>,
-    /// `[model][occupancy]`: the ring piece of each occupied ring cell (255 if empty).
-    pub(crate) pieces: [Box<[[u8; 8]]>; 2],
+    /// Ternary ring code to the ring cells that hold a module (bit `d` = direction `d`).
+    pub(crate) modules: Box<[u8]>,
+    /// `[model][occupancy]`: the cells next to a mover that every piece of
+    /// the robot without it must hold one of, grouped by ring piece.
+    pub(crate) required_pieces: [Box<[RequiredPieces]>; 2],
+    /// `[model][window cell][module bits of that cell's ring]`: the cells
+    /// of the 5×5 window around a mover that the window cell's neighbours
+    /// holding modules occupy, under the model's connectivity, plus
+    /// [`WINDOW_ESCAPE`] if one of them lies outside the window.
+    pub(crate) spread: [Box<[[u32; 256]; WINDOW_CELLS]>; 2],
+}
+
+/// The number of cells of the 5×5 window around a mover.
+pub(crate) const WINDOW_CELLS: usize = 25;
+/// The window bit set's flag for "and cells outside the window".
+pub(crate) const WINDOW_ESCAPE: u32 = 1 << WINDOW_CELLS;
+
+/// The index of the cell `(dx, dy)` (each in `-2..=2`, relative to a mover)
+/// in the 5×5 window: its bit in a window bit set.
+#[inline]
+pub(crate) const fn window_index(dx: i32, dy: i32) -> usize {
+    ((dy + 2) * 5 + (dx + 2)) as usize
+}
+
+fn spread_table(moore: bool) -> Box<[[u32; 256]; WINDOW_CELLS]> {
+    let mut t = Box::new([[0u32; 256]; WINDOW_CELLS]);
+    for (w, row) in t.iter_mut().enumerate() {
+        let (ox, oy) = ((w % 5) as i32 - 2, (w / 5) as i32 - 2);
+        for (bits, out) in row.iter_mut().enumerate() {
+            for (k, &(kx, ky)) in crate::geometry::OFFSETS.iter().enumerate() {
+                if bits & (1 << k) != 0 && (moore || k % 2 == 0) {
+                    let (x, y) = (ox + kx, oy + ky);
+                    *out |= if x.abs() <= 2 && y.abs() <= 2 { 1 << window_index(x, y) } else { WINDOW_ESCAPE };
+                }
+            }
+        }
+    }
+    t
+}
+
+/// The cells next to a mover, by ring piece, that the robot without the
+/// mover keeps (all ring modules with Moore connectivity, the edge-adjacent
+/// ones for sliding): every piece of the robot without the mover holds one
+/// of them, so when they lie in one ring piece, the robot without the mover
+/// is connected.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct RequiredPieces {
+    /// How many ring pieces hold required cells (at most 4), smaller
+    /// pieces (fewer cells) first.
+    pub(crate) count: u8,
+    /// Each such piece's required cells, as direction bits.
+    pub(crate) cells: [u8; 4],
+    /// Each such piece's cells, required or not.
+    pub(crate) all_cells: [u8; 4],
 }
 
 impl std::fmt::Debug for MoveTables {
@@ -53,16 +105,32 @@ impl std::fmt::Debug for MoveTables {
     }
 }
 
-/// One model's verdicts, `[code][direction]`.
-pub(crate) type VerdictTable = [[u8; 8]; RING_CODES];
+/// The verdicts of the local rule on all eight moves of one ring, as two
+/// bit masks over directions (bit `d` = the move towards direction `d`):
+/// the moves that are certainly possible and those that need a search of
+/// the robot; every other move is impossible. One lookup answers a whole
+/// legality query when no move needs a search.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct RingVerdicts {
+    /// Moves the ring proves possible.
+    pub(crate) possible: u8,
+    /// Moves the ring cannot decide (the robot-wide test decides them).
+    pub(crate) search: u8,
+}
+
+/// One model's verdicts, by ring code.
+pub(crate) type VerdictTable = [RingVerdicts; RING_CODES];
 
 /// The verdict on moving towards `dir` (`0..8`) with ring `code`.
 #[inline]
 pub(crate) fn verdict_of(table: &VerdictTable, code: u16, dir: usize) -> Verdict {
-    match table[code as usize][dir] {
-        0 => Verdict::Impossible,
-        1 => Verdict::Possible,
-        _ => Verdict::NeedsSearch,
+    let v = table[code as usize];
+    if v.possible & (1 << dir) != 0 {
+        Verdict::Possible
+    } else if v.search & (1 << dir) != 0 {
+        Verdict::NeedsSearch
+    } else {
+        Verdict::Impossible
     }
 }
 
@@ -83,19 +151,36 @@ pub(crate) fn digits(code: u16) -> [u8; 8] {
 }
 
 fn build() -> MoveTables {
-    let mut free: Box<VerdictTable> = vec![[0u8; 8]; RING_CODES].into_boxed_slice().try_into().expect("size");
+    let mut free: Box<VerdictTable> =
+        vec![RingVerdicts::default(); RING_CODES].into_boxed_slice().try_into().expect("size");
     let mut sliding = free.clone();
     let mut to_binary = vec![0u8; RING_CODES].into_boxed_slice();
     for code in 0..RING_CODES as u16 {
         let d = digits(code);
         to_binary[code as usize] = (0..8).fold(0u8, |acc, i| acc | (u8::from(d[i] != EMPTY) << i));
         for dir in 0..8 {
-            free[code as usize][dir] = verdict(MotionModel::Free, &d, dir) as u8;
-            sliding[code as usize][dir] = verdict(MotionModel::Sliding, &d, dir) as u8;
+            for (table, model) in [(&mut free, MotionModel::Free), (&mut sliding, MotionModel::Sliding)] {
+                let v = &mut table[code as usize];
+                match verdict(model, &d, dir) {
+                    Verdict::Impossible => {}
+                    Verdict::Possible => v.possible |= 1 << dir,
+                    Verdict::NeedsSearch => v.search |= 1 << dir,
+                }
+            }
         }
     }
-    let pieces = [true, false].map(|moore| (0..=255u8).map(|occ| ring_pieces(occ, moore)).collect());
-    MoveTables { verdicts: [free, sliding], to_binary, pieces }
+    let modules = (0..RING_CODES as u16)
+        .map(|code| digits(code).iter().enumerate().fold(0u8, |acc, (i, &d)| acc | (u8::from(d == MODULE) << i)))
+        .collect();
+    let pieces: [Box<[[u8; 8]]>; 2] =
+        [true, false].map(|moore| (0..=255u8).map(|occ| ring_pieces(occ, moore)).collect());
+    let required_pieces = [MotionModel::Free, MotionModel::Sliding].map(|model| {
+        (0..=255u8)
+            .map(|occ| required_pieces(&pieces[model as usize][occ as usize], required_cells(model, occ, 0)))
+            .collect()
+    });
+    let spread = [spread_table(true), spread_table(false)];
+    MoveTables { verdicts: [free, sliding], to_binary, modules, required_pieces, spread }
 }
 
 /// The required ring cells of a move (see the module docs): all ring modules
@@ -106,6 +191,38 @@ pub(crate) fn required_cells(model: MotionModel, after: u8, q: u8) -> u8 {
         MotionModel::Free => after,
         MotionModel::Sliding => (after & EDGE_CELLS) | q,
     }
+}
+
+/// Groups the `required` ring cells by their ring piece (`labels` as from [`ring_pieces`]).
+fn required_pieces(labels: &[u8; 8], required: u8) -> RequiredPieces {
+    let mut out = RequiredPieces::default();
+    let mut slot = [u8::MAX; 8];
+    for (k, &label) in labels.iter().enumerate() {
+        if required & (1 << k) == 0 {
+            continue;
+        }
+        let l = label as usize;
+        if slot[l] == u8::MAX {
+            slot[l] = out.count;
+            out.count += 1;
+        }
+        out.cells[slot[l] as usize] |= 1 << k;
+    }
+    for (k, &label) in labels.iter().enumerate() {
+        if label != 255 && slot[label as usize] != u8::MAX {
+            out.all_cells[slot[label as usize] as usize] |= 1 << k;
+        }
+    }
+    // Smaller pieces first (see `Window::pieces`).
+    let n = out.count as usize;
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&i| (out.all_cells[i].count_ones(), i));
+    let (cells, all) = (out.cells, out.all_cells);
+    for (slot, &i) in order.iter().enumerate() {
+        out.cells[slot] = cells[i];
+        out.all_cells[slot] = all[i];
+    }
+    out
 }
 
 /// Labels the connected pieces of the occupied ring cells, using the same

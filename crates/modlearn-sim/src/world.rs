@@ -1,13 +1,20 @@
 //! The world: a lattice, a robot on it, and the rules that move it.
 
-use crate::board::{self, BOARD_MAX_MODULES};
+use crate::board;
 use crate::config::{GroundMode, MotionModel, ObservationMode, WorldConfig};
-use crate::geometry::{Action, ActionSet, Direction, Pos};
+use crate::geometry::{Action, Direction, Pos};
 use crate::lattice::{Cell, Lattice};
 use crate::random::{SimRng, below};
 use crate::reference;
-use crate::rules::{MODULE, MoveTables, POW3, SOLID, Verdict, VerdictTable, tables, verdict_of};
-use crate::{EMPTY_CODE, SetupError};
+use crate::rules::{MoveTables, POW3, SOLID, Verdict, VerdictTable, tables, verdict_of};
+
+mod legality;
+mod window;
+
+use legality::Search;
+
+use crate::SetupError;
+pub use legality::LegalityStats;
 
 /// A module's identity, `0..N`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -76,24 +83,8 @@ pub struct MoveOutcome {
 /// read for its observation and reused by its move.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct RingRead {
-    cell: usize,
-    code: u16,
-}
-
-/// Scratch space for the exact connectivity search, reused across moves.
-#[derive(Clone, Debug, Default)]
-struct Search {
-    stamp: Vec<u32>,
-    label: Vec<u8>,
-    epoch: u32,
-    queues: Vec<Vec<u32>>,
-    heads: Vec<usize>,
-    parent: Vec<u8>,
-    /// How many moves were referred to a whole-robot search, on the bit
-    /// board or the lattice (for benchmarks).
-    calls: u64,
-    /// How many of them were decided on the bit board.
-    board_calls: u64,
+    pub(crate) cell: usize,
+    pub(crate) code: u16,
 }
 
 /// The world: lattice, obstacles, the robot's start shape and its modules.
@@ -114,6 +105,8 @@ pub struct World {
     tables: &'static MoveTables,
     /// The verdict table of this world's motion model (the config never changes).
     verdicts: &'static VerdictTable,
+    /// The window spread table of this world's motion model.
+    spread: &'static [[u32; 256]; crate::rules::WINDOW_CELLS],
     buffers: crate::episode::EpisodeBuffers,
 }
 
@@ -150,6 +143,7 @@ impl World {
             search: Search::default(),
             tables: tables(),
             verdicts: &tables().verdicts[config.motion as usize],
+            spread: &tables().spread[config.motion as usize],
             buffers: Default::default(),
         };
         world.place_all();
@@ -221,17 +215,18 @@ impl World {
         &mut self.buffers
     }
 
-    /// How many moves so far were decided by a whole-robot search (the bit
-    /// board of a small robot, or the lattice search).
+    /// How many move checks (or legality queries) so far needed a search
+    /// of the whole robot, on the bit board of a small robot or on the
+    /// lattice (see [`World::legality_stats`]).
     pub fn search_calls(&self) -> u64 {
-        self.search.calls
+        self.search.robot_searches()
     }
 
     /// How many of [`World::search_calls`] were decided on the bit board of a
     /// small robot (for tests that must exercise both searches).
     #[doc(hidden)]
     pub fn board_search_calls(&self) -> u64 {
-        self.search.board_calls
+        self.search.board_searches()
     }
 
     /// Starts an episode: the start shape's cells get the module ids by a
@@ -282,10 +277,10 @@ impl World {
         self.bounds_tight = true;
     }
 
+    /// Grows the lattice if needed so that `p` is well inside it.
     fn grow_for(&mut self, p: Pos) {
         if self.lattice.ensure(p) {
-            self.search.stamp.clear();
-            self.search.label.clear();
+            self.search.forget_cells();
         }
     }
 
@@ -328,27 +323,10 @@ impl World {
         match verdict_of(self.verdicts, self.ring_code(c), dir.index()) {
             Verdict::Impossible => false,
             Verdict::Possible => true,
-            Verdict::NeedsSearch => self.search_move(p, dir),
-        }
-    }
-
-    /// The actions module `m` could execute now (always including `Nop`).
-    pub fn legal_actions(&mut self, m: ModuleId) -> ActionSet {
-        let p = self.positions[m.index()];
-        let c = self.lattice.index(p);
-        let code = self.ring_code(c);
-        let mut set = ActionSet::EMPTY.with(Action::Nop);
-        for dir in Direction::ALL {
-            let ok = match verdict_of(self.verdicts, code, dir.index()) {
-                Verdict::Impossible => false,
-                Verdict::Possible => true,
-                Verdict::NeedsSearch => self.search_move(p, dir),
-            };
-            if ok {
-                set = set.with(Action::from(dir));
+            Verdict::NeedsSearch => {
+                self.decide_open(p, RingRead { cell: c, code: self.ring_code(c) }, 1 << dir.index()) != 0
             }
         }
-        set
     }
 
     /// Module `m` tries action `a`: the move is executed if physically possible
@@ -375,11 +353,33 @@ impl World {
         let ok = match verdict_of(self.verdicts, code, dir.index()) {
             Verdict::Impossible => false,
             Verdict::Possible => true,
-            Verdict::NeedsSearch => self.search_move(p, dir),
+            Verdict::NeedsSearch => self.decide_open(p, ring, 1 << dir.index()) != 0,
         };
         if !ok {
             return stay;
         }
+        self.execute_move(m, c, dir)
+    }
+
+    /// Module `m` tries action `a` whose legality is already known (from
+    /// [`World::legal_actions`] on the same cells): an illegal move is not
+    /// executed, a legal one is, without deciding it again. `ring` as for
+    /// [`World::try_move_with_code`].
+    #[inline]
+    pub(crate) fn apply_decided(&mut self, m: ModuleId, a: Action, ring: RingRead, legal: bool) -> MoveOutcome {
+        let p = self.positions[m.index()];
+        debug_assert_eq!(ring.cell, self.lattice.index(p), "stale cell for module {}", m.0);
+        match a.direction() {
+            Some(dir) if legal => self.execute_move(m, ring.cell, dir),
+            _ => MoveOutcome { moved: false, from: p, to: p, fall: 0 },
+        }
+    }
+
+    /// Moves module `m`, on cell index `c`, one step towards `dir` (a move
+    /// already found possible), then lets gravity settle the robot.
+    #[inline]
+    fn execute_move(&mut self, m: ModuleId, c: usize, dir: Direction) -> MoveOutcome {
+        let p = self.positions[m.index()];
         let q = p.step(dir);
         let cq = c.wrapping_add_signed(self.lattice.ring()[dir.index()]);
         self.lattice.remove_module(c);
@@ -416,252 +416,6 @@ impl World {
         self.place_all();
         debug_assert!(self.supported > 0);
         drop as u32
-    }
-
-    /// Decides exactly whether moving the module at `p` towards `dir` keeps the
-    /// robot connected, by searching from the pieces the ring test left apart.
-    /// The cells are left as they were.
-    #[cold]
-    fn search_move(&mut self, p: Pos, dir: Direction) -> bool {
-        let c = self.lattice.index(p);
-        let ring = *self.lattice.ring();
-        let cq = c.wrapping_add_signed(ring[dir.index()]);
-        let motion = self.config.motion;
-        if self.mover_isolated(c, dir) {
-            return false;
-        }
-        let board = self.board_verdict(p, p.step(dir), motion == MotionModel::Free);
-        let decided = board.or_else(|| self.window_verdict(c, dir));
-        if let Some(decided) = decided {
-            return decided;
-        }
-        self.search.calls += 1;
-        let mut after = 1u8 << dir.index();
-        for (k, &off) in ring.iter().enumerate() {
-            if self.lattice.code(c.wrapping_add_signed(off)) == MODULE {
-                after |= 1 << k;
-            }
-        }
-        let required = crate::rules::required_cells(motion, after, 1 << dir.index());
-        // Each ring piece holding a required cell seeds one search with all its cells.
-        let labels = &self.tables.pieces[motion as usize][after as usize];
-        let mut wanted = 0u8;
-        for (k, &label) in labels.iter().enumerate() {
-            if required & (1 << k) != 0 {
-                wanted |= 1 << label;
-            }
-        }
-        let mut seeds = [(0u8, 0usize); 8];
-        let mut n = 0;
-        for (k, &off) in ring.iter().enumerate() {
-            if labels[k] != 255 && wanted & (1 << labels[k]) != 0 {
-                let group = (wanted & ((1u8 << labels[k]) - 1)).count_ones() as u8;
-                seeds[n] = (group, c.wrapping_add_signed(off));
-                n += 1;
-            }
-        }
-        // Try the move in the cells for the search, then put the cells back
-        // (the ring codes are not updated for this trial; see `set_code_for_trial`).
-        self.lattice.set_code_for_trial(c, EMPTY_CODE);
-        self.lattice.set_code_for_trial(cq, MODULE);
-        let moore = motion == MotionModel::Free;
-        let steps: &[isize] = if moore { &ring } else { &[ring[0], ring[2], ring[4], ring[6]] };
-        let connected = self.search.connected(&self.lattice, &seeds[..n], wanted.count_ones() as usize, steps);
-        self.lattice.set_code_for_trial(cq, EMPTY_CODE);
-        self.lattice.set_code_for_trial(c, MODULE);
-        connected
-    }
-}
-
-/// The 5×5 window around a mover as a bit board: rows of 6 bits (5 cells and
-/// a zero pad bit, so that shifting by one never wraps into the next row).
-const WINDOW_ROW: u32 = 6;
-const WINDOW_CELLS: u32 = (1 << 30) - 1;
-/// Bits of the window's outer ring of 16 cells.
-const WINDOW_BORDER: u32 = 0b011111 | (0b010001 << 6) | (0b010001 << 12) | (0b010001 << 18) | (0b011111 << 24);
-
-#[inline]
-fn window_bit(dx: i32, dy: i32) -> u32 {
-    1 << ((dy + 2) as u32 * WINDOW_ROW + (dx + 2) as u32)
-}
-
-impl World {
-    /// The exact decision on the bit board of a small robot ([`board`]), if
-    /// the robot is small and its box fits; counted as a search.
-    #[inline]
-    fn board_verdict(&mut self, p: Pos, q: Pos, moore: bool) -> Option<bool> {
-        if self.positions.len() > BOARD_MAX_MODULES {
-            return None;
-        }
-        let mut decided = board::connected_after_move(&self.positions, self.bounds, p, q, moore);
-        if decided.is_none() && !self.bounds_tight {
-            // The box grew loose with the robot's moves: tighten it and retry.
-            self.bounds = board::Bounds::of(&self.positions);
-            self.bounds_tight = true;
-            decided = board::connected_after_move(&self.positions, self.bounds, p, q, moore);
-        }
-        if decided.is_some() {
-            self.search.calls += 1;
-            self.search.board_calls += 1;
-        }
-        decided
-    }
-
-    /// Whether the mover, once at `q`, would touch no module at all: none of
-    /// `q`'s neighbours holds a module, apart from `p` which it leaves. Cheap
-    /// (8 loads), and it settles the most common failed move of a loose robot:
-    /// a leaf stepping away from its only neighbour.
-    #[inline]
-    fn mover_isolated(&self, c: usize, dir: Direction) -> bool {
-        let ring = self.lattice.ring();
-        let cq = c.wrapping_add_signed(ring[dir.index()]);
-        ring.iter().all(|&off| {
-            let nb = cq.wrapping_add_signed(off);
-            nb == c || self.lattice.code(nb) != MODULE
-        })
-    }
-
-    /// A second local test, on the 5×5 window around the mover, for moves the
-    /// ring test left open. `Some(true)`: the required pieces meet inside the
-    /// window (connected, by the ring argument with a larger ring).
-    /// `Some(false)`: some required piece lies wholly inside the window and
-    /// touches none of its border cells, so it is a whole component of the
-    /// robot after the move, and it is not the only one (disconnected).
-    /// `None`: undecided; the search decides.
-    fn window_verdict(&self, c: usize, dir: Direction) -> Option<bool> {
-        let width = self.lattice.row_stride();
-        let mut occ = 0u32;
-        for r in 0..5 {
-            // Codes are 0 empty, 1 module, 2 solid: bit 0 is the module bit.
-            let row = self.lattice.row5(c + r * width - 2 * width - 2);
-            let bits =
-                (row[0] & 1) | ((row[1] & 1) << 1) | ((row[2] & 1) << 2) | ((row[3] & 1) << 3) | ((row[4] & 1) << 4);
-            occ |= (bits as u32) << (r as u32 * WINDOW_ROW);
-        }
-        let (qx, qy) = dir.offset();
-        occ = (occ & !window_bit(0, 0)) | window_bit(qx, qy);
-        let moore = self.config.motion == MotionModel::Free;
-        let mut required = window_bit(qx, qy);
-        for d in Direction::ALL {
-            let (dx, dy) = d.offset();
-            if (moore || !d.is_diagonal()) && occ & window_bit(dx, dy) != 0 {
-                required |= window_bit(dx, dy);
-            }
-        }
-        let mut pieces = 0;
-        let mut closed = false;
-        while required != 0 {
-            let mut piece = required & required.wrapping_neg();
-            loop {
-                let h = piece | (piece << 1) | (piece >> 1);
-                let grown = if moore {
-                    h | (h << WINDOW_ROW) | (h >> WINDOW_ROW)
-                } else {
-                    h | (piece << WINDOW_ROW) | (piece >> WINDOW_ROW)
-                } & occ
-                    & WINDOW_CELLS;
-                if grown == piece {
-                    break;
-                }
-                piece = grown;
-            }
-            pieces += 1;
-            closed |= piece & WINDOW_BORDER == 0;
-            required &= !piece;
-        }
-        if pieces == 1 {
-            Some(true)
-        } else if closed {
-            Some(false)
-        } else {
-            None
-        }
-    }
-}
-
-impl Search {
-    /// Whether the `groups` pieces are connected through module cells; `seeds`
-    /// lists each piece's cells as `(piece, cell)`. A breadth-first search grows
-    /// from every piece in turn, merging searches when they meet; it stops as
-    /// soon as all have merged (connected) or one merged piece has nothing left
-    /// to visit (disconnected). So its cost is about the size of the smallest
-    /// piece, not of the robot.
-    fn connected(&mut self, lattice: &Lattice, seeds: &[(u8, usize)], groups: usize, steps: &[isize]) -> bool {
-        if groups <= 1 {
-            return true;
-        }
-        let len = lattice.len();
-        if self.stamp.len() != len {
-            self.stamp = vec![0; len];
-            self.label = vec![0; len];
-            self.epoch = 0;
-        }
-        self.epoch = self.epoch.wrapping_add(1);
-        if self.epoch == 0 {
-            self.stamp.fill(0);
-            self.epoch = 1;
-        }
-        if self.queues.len() < groups {
-            self.queues.resize_with(groups, Vec::new);
-            self.heads.resize(groups, 0);
-            self.parent.resize(groups, 0);
-        }
-        for k in 0..groups {
-            self.queues[k].clear();
-            self.heads[k] = 0;
-            self.parent[k] = k as u8;
-        }
-        for &(g, s) in seeds {
-            self.stamp[s] = self.epoch;
-            self.label[s] = g;
-            self.queues[g as usize].push(s as u32);
-        }
-        let mut roots = groups;
-        loop {
-            for k in 0..groups {
-                if self.parent[k] as usize != k {
-                    continue;
-                }
-                if self.heads[k] == self.queues[k].len() {
-                    return false;
-                }
-                let cell = self.queues[k][self.heads[k]] as usize;
-                self.heads[k] += 1;
-                for &off in steps {
-                    let nb = cell.wrapping_add_signed(off);
-                    if lattice.code(nb) != MODULE {
-                        continue;
-                    }
-                    if self.stamp[nb] != self.epoch {
-                        self.stamp[nb] = self.epoch;
-                        self.label[nb] = k as u8;
-                        self.queues[k].push(nb as u32);
-                        continue;
-                    }
-                    let other = self.find(self.label[nb] as usize);
-                    if other != k {
-                        // Merge the other search into this one.
-                        self.parent[other] = k as u8;
-                        let (head, rest) = (self.heads[other], std::mem::take(&mut self.queues[other]));
-                        self.queues[k].extend_from_slice(&rest[head..]);
-                        self.queues[other] = rest;
-                        roots -= 1;
-                        if roots == 1 {
-                            return true;
-                        }
-                    }
-                }
-            }
-        }
-    }
-
-    fn find(&mut self, mut k: usize) -> usize {
-        while self.parent[k] as usize != k {
-            let up = self.parent[k] as usize;
-            self.parent[k] = self.parent[up];
-            k = up;
-        }
-        k
     }
 }
 

@@ -30,7 +30,7 @@ struct Tally {
 }
 
 /// A rectangle's outline: one big hole.
-fn ring(w: i32, h: i32) -> Vec<Pos> {
+pub(crate) fn ring(w: i32, h: i32) -> Vec<Pos> {
     let mut cells = Vec::new();
     for x in 0..w {
         for y in 0..h {
@@ -44,7 +44,7 @@ fn ring(w: i32, h: i32) -> Vec<Pos> {
 
 /// A square spiral path with one empty cell between its arms: a long path
 /// whose ends are far apart along it and close in the plane.
-fn spiral(len: i32) -> Vec<Pos> {
+pub(crate) fn spiral(len: i32) -> Vec<Pos> {
     let mut arms = vec![len, len, len];
     let mut l = len - 2;
     while l > 0 {
@@ -65,7 +65,7 @@ fn spiral(len: i32) -> Vec<Pos> {
 }
 
 /// A filled rectangle with random holes; the largest edge-connected piece.
-fn holed_grid(rng: &mut SimRng, w: i32, h: i32, p_hole: f64) -> Vec<Pos> {
+pub(crate) fn holed_grid(rng: &mut SimRng, w: i32, h: i32, p_hole: f64) -> Vec<Pos> {
     let mut cells = Vec::new();
     for x in 0..w {
         for y in 0..h {
@@ -81,7 +81,7 @@ fn holed_grid(rng: &mut SimRng, w: i32, h: i32, p_hole: f64) -> Vec<Pos> {
 /// A self-avoiding random walk that prefers to keep its direction (and
 /// branches off an earlier cell when trapped); with
 /// `diagonal`, it also steps diagonally (8-connected only: `free`).
-fn snake(rng: &mut SimRng, len: usize, diagonal: bool) -> Vec<Pos> {
+pub(crate) fn snake(rng: &mut SimRng, len: usize, diagonal: bool) -> Vec<Pos> {
     let mut p = Pos::new(0, 0);
     let mut cells = vec![p];
     let mut seen: HashSet<Pos> = cells.iter().copied().collect();
@@ -112,7 +112,7 @@ fn snake(rng: &mut SimRng, len: usize, diagonal: bool) -> Vec<Pos> {
 }
 
 /// Random obstacles in and around the shape's bounding box, off the shape.
-fn sprinkle(rng: &mut SimRng, shape: &[Pos], density: f64) -> Vec<Pos> {
+pub(crate) fn sprinkle(rng: &mut SimRng, shape: &[Pos], density: f64) -> Vec<Pos> {
     let cells: HashSet<Pos> = shape.iter().copied().collect();
     let (x0, x1) = (shape.iter().map(|p| p.x).min().unwrap() - 2, shape.iter().map(|p| p.x).max().unwrap() + 2);
     let y1 = shape.iter().map(|p| p.y).max().unwrap() + 2;

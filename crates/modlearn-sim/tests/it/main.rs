@@ -6,12 +6,15 @@
 //!   plain reference model and the world invariants checked after it;
 //! - `differential`: the fast move decision (local tests + search) against a
 //!   plain BFS, on configurations up to thousands of modules;
+//! - `legality`: the legality query of all eight moves against the plain
+//!   per-direction check of `reference`, over thousands of random states;
 //! - `determinism` and `trace`: same seed, same bytes; the SPEC section 11
 //!   format, byte for byte, and traces that replay on the reference model;
 //! - `scenario`: scenario parsing and its errors (file:line:column: reason).
 
 mod determinism;
 mod differential;
+mod legality;
 mod properties;
 mod scenario;
 mod snapshots;

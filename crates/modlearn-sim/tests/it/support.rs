@@ -59,39 +59,7 @@ pub fn ref_possible_in(
     m: usize,
     dir: Direction,
 ) -> bool {
-    let p = positions[m];
-    let q = p.step(dir);
-    let cell = |c: Pos| cell_of(c, modules, obstacles);
-    if cell(q) != Cell::Empty {
-        return false;
-    }
-    let (dx, dy) = dir.offset();
-    match motion {
-        MotionModel::Free => {
-            let touches = OFFSETS.iter().map(|&o| at(q, o)).any(|r| r != p && modules.contains(&r));
-            if !touches {
-                return false;
-            }
-        }
-        MotionModel::Sliding if dx == 0 || dy == 0 => {
-            let sides = if dx == 0 { [(1, 0), (-1, 0)] } else { [(0, 1), (0, -1)] };
-            let substrate = sides.iter().any(|&s| cell(at(p, s)) == Cell::Module && cell(at(q, s)) == Cell::Module);
-            if !substrate {
-                return false;
-            }
-        }
-        MotionModel::Sliding => {
-            let a = cell(Pos::new(p.x + dx, p.y));
-            let b = cell(Pos::new(p.x, p.y + dy));
-            let pivot = (a == Cell::Module && b == Cell::Empty) || (a == Cell::Empty && b == Cell::Module);
-            if !pivot {
-                return false;
-            }
-        }
-    }
-    let mut after = positions.to_vec();
-    after[m] = q;
-    is_connected(&after, motion)
+    reference::is_possible(motion, obstacles, modules, positions, m, dir)
 }
 
 /// Whether some module has ground or an obstacle directly below it.

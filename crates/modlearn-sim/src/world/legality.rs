@@ -1,0 +1,462 @@
+//! Deciding the moves the ring table leaves open, all of a module's at once.
+//!
+//! With `G` the robot without the mover (on cell `p`), a move to the empty
+//! cell `q` keeps the robot connected iff `q` touches every connected piece
+//! of `G`. Every piece of `G` holds one of the mover's *required* ring
+//! cells (its ring modules under Moore connectivity, its edge neighbours for
+//! sliding), because the robot was connected. The pieces are the same for
+//! all eight targets, so one analysis answers a whole legality query:
+//!
+//! 1. When the required cells lie in one ring piece, `G` is connected (every
+//!    path through `p` can be rerouted round the ring): a move is legal iff
+//!    its target touches some module besides the mover, one lookup of the
+//!    target's cached ring code.
+//! 2. Otherwise (the mover may be a cut cell) each ring piece is flooded
+//!    inside the 5×5 window round the mover, through the window cells'
+//!    cached ring codes, smaller pieces first. A flood that never reaches a
+//!    module outside the window is a whole piece of `G`; once all ring
+//!    pieces but one are whole pieces, or all but one window part reach past
+//!    the window, the last holds every other module, and the window decides
+//!    every move.
+//! 3. Failing that, the robot-wide analysis: on the bit board of a small
+//!    robot ([`board::legal_targets`]); for a larger one, the same floods on
+//!    a 9×9 bit board ([`super::window`]); and only then one search of the
+//!    lattice that grows from all pieces at once, a layer at a time, merges
+//!    searches that meet and stops once at most one still grows (so its
+//!    cost is about the size of all pieces but the largest).
+//!
+//! The BFS of [`crate::reference`] is the other side of the differential
+//! tests in `tests/it/legality.rs` and `tests/it/differential.rs`.
+
+use super::{RingRead, World, window};
+use crate::board::{self, BOARD_MAX_MODULES};
+use crate::config::MotionModel;
+use crate::geometry::{Action, ActionSet, Pos};
+use crate::lattice::Lattice;
+use crate::rules::{RequiredPieces, WINDOW_ESCAPE, window_index};
+use crate::world::ModuleId;
+
+/// Ring bits of the four edge neighbours N, E, S, W.
+const EDGE_CELLS: u8 = 0b0101_0101;
+
+/// The 5×5 window index of each ring cell, in direction order.
+const RING_WINDOW: [usize; 8] = [
+    window_index(0, 1),
+    window_index(1, 1),
+    window_index(1, 0),
+    window_index(1, -1),
+    window_index(0, -1),
+    window_index(-1, -1),
+    window_index(-1, 0),
+    window_index(-1, 1),
+];
+
+/// The mover's own 5×5 window bit.
+const CENTRE: u32 = 1 << window_index(0, 0);
+
+/// Ring cells (direction bits) to their 5×5 window bits.
+const RING_TO_WINDOW: [u32; 256] = {
+    let mut t = [0u32; 256];
+    let mut cells = 0;
+    while cells < 256 {
+        let mut d = 0;
+        while d < 8 {
+            if cells & (1 << d) != 0 {
+                t[cells] |= 1 << RING_WINDOW[d];
+            }
+            d += 1;
+        }
+        cells += 1;
+    }
+    t
+};
+
+/// How the moves the ring table left open were decided so far (for tests
+/// and benchmarks).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LegalityStats {
+    /// Open moves (each counted once per query that asked for it).
+    pub open_moves: u64,
+    /// Queries whose open moves touching some module had the mover's
+    /// required cells in several ring pieces (the mover may be a cut cell).
+    pub cuts: u64,
+    /// Of those, the queries the 5×5 window could not decide: they needed
+    /// a robot-wide analysis.
+    pub analyses: u64,
+    /// Of those, the ones decided on a small robot's bit board.
+    pub board: u64,
+    /// Of those, the ones a large robot's 9×9 window decided (the rest
+    /// needed a search of the lattice).
+    pub window9: u64,
+}
+
+/// The set bits of a mask, as indices.
+#[inline]
+pub(super) fn bits(mut mask: u8) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        (mask != 0).then(|| {
+            let d = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            d
+        })
+    })
+}
+
+impl World {
+    /// The actions module `m` could execute now (always including `Nop`),
+    /// each exactly as [`World::try_move`] would decide it: one ring lookup
+    /// when the ring decides every move, and otherwise at most one analysis
+    /// of the robot for all eight. Leaves every cell as it found it.
+    pub fn legal_actions(&mut self, m: ModuleId) -> ActionSet {
+        let cell = self.lattice.index(self.positions[m.index()]);
+        let ring = RingRead { cell, code: self.ring_code(cell) };
+        self.legal_actions_with_code(m, ring)
+    }
+
+    /// [`World::legal_actions`] with the mover's ring already read (see
+    /// [`World::try_move_with_code`]).
+    #[inline]
+    pub(crate) fn legal_actions_with_code(&mut self, m: ModuleId, ring: RingRead) -> ActionSet {
+        debug_assert_eq!(ring.code, self.ring_code(ring.cell), "stale ring code for module {}", m.0);
+        let v = self.verdicts[ring.code as usize];
+        let mut moves = v.possible;
+        if v.search != 0 {
+            moves |= self.decide_open(self.positions[m.index()], ring, v.search);
+        }
+        ActionSet::from_bits(u16::from(moves) | (1 << Action::Nop.index()))
+    }
+
+    /// How the open moves were decided so far.
+    pub fn legality_stats(&self) -> LegalityStats {
+        let s = &self.search;
+        LegalityStats {
+            open_moves: s.open_moves,
+            cuts: s.cuts,
+            analyses: s.analyses,
+            board: s.board_analyses,
+            window9: s.window9,
+        }
+    }
+
+    /// The legal moves among `targets` (direction bits) of the module at
+    /// `p`, all of which the ring table (`ring`) left open.
+    #[inline]
+    pub(super) fn decide_open(&mut self, p: Pos, ring: RingRead, targets: u8) -> u8 {
+        self.search.open_moves += u64::from(targets.count_ones());
+        let offsets = self.lattice.ring();
+        // Each target's neighbours holding a module other than the mover, as
+        // 5×5 window cells, read from the target's cached ring code.
+        let mut near = [0u32; 8];
+        let mut touching = 0u8;
+        for d in bits(targets) {
+            let code = self.lattice.ring_code(ring.cell.wrapping_add_signed(offsets[d]));
+            near[d] = self.spread[RING_WINDOW[d]][self.tables.modules[code as usize] as usize] & !CENTRE;
+            touching |= u8::from(near[d] != 0) << d;
+        }
+        if touching == 0 {
+            return 0;
+        }
+        let occupied = self.tables.modules[ring.code as usize];
+        let required = &self.tables.required_pieces[self.config.motion as usize][occupied as usize];
+        if required.count <= 1 {
+            // The robot without the mover is one piece: any target touching it joins it.
+            return touching;
+        }
+        self.decide_cut(p, ring.cell, touching, &near, required)
+    }
+
+    /// [`World::decide_open`] when the required cells lie in several ring
+    /// pieces: `targets` are the open moves whose target touches some
+    /// module, `near` those modules (step 2 of the module docs).
+    #[inline(never)]
+    fn decide_cut(&mut self, p: Pos, c: usize, targets: u8, near: &[u32; 8], required: &RequiredPieces) -> u8 {
+        self.search.cuts += 1;
+        let lattice = &self.lattice;
+        let (modules, spread, window) = (&self.tables.modules, self.spread, lattice.window());
+        // The window cells next to window cell `w` that hold a module, plus
+        // `WINDOW_ESCAPE` if a module next to it lies outside the window.
+        let reach = |w: usize| {
+            let code = lattice.ring_code(c.wrapping_add_signed(window[w]));
+            spread[w][modules[code as usize] as usize]
+        };
+        let count = required.count as usize;
+        let mut closed = [0u32; 4];
+        let mut closed_count = 0;
+        let mut closed_cells = 0u32;
+        let mut open_cells = 0u32;
+        let mut open = false;
+        for rank in 0..count {
+            let seed = RING_TO_WINDOW[required.all_cells[rank] as usize];
+            if seed & (closed_cells | open_cells) != 0 {
+                // Already flooded from another ring piece it is joined to.
+                continue;
+            }
+            if rank + 1 == count && !open {
+                open = true;
+                break;
+            }
+            let mut piece = seed;
+            let mut frontier = seed;
+            let mut reached = 0u32;
+            loop {
+                let mut r = 0u32;
+                let mut f = frontier;
+                while f != 0 {
+                    r |= reach(f.trailing_zeros() as usize);
+                    f &= f - 1;
+                }
+                reached |= r;
+                frontier = r & !piece & !CENTRE & !WINDOW_ESCAPE;
+                if frontier == 0 {
+                    break;
+                }
+                piece |= frontier;
+            }
+            if reached & WINDOW_ESCAPE == 0 {
+                closed[closed_count] = piece;
+                closed_count += 1;
+                closed_cells |= piece;
+            } else if open {
+                return self.decide_by_analysis(p, c, targets, required);
+            } else {
+                open = true;
+                open_cells = piece;
+            }
+        }
+        let mut legal = 0;
+        for d in bits(targets) {
+            let n = near[d];
+            let mut ok = !open || n & !closed_cells != 0;
+            for &piece in &closed[..closed_count] {
+                ok &= n & piece != 0;
+            }
+            legal |= u8::from(ok) << d;
+        }
+        legal
+    }
+
+    /// The moves `targets` of the module at `p` (cell `c`) that keep the
+    /// robot connected, by one robot-wide analysis (step 3 of the module docs).
+    #[cold]
+    #[inline(never)]
+    fn decide_by_analysis(&mut self, p: Pos, c: usize, targets: u8, required: &RequiredPieces) -> u8 {
+        let moore = self.config.motion == MotionModel::Free;
+        self.search.analyses += 1;
+        if let Some(legal) = self.board_legal(p, required, targets, moore) {
+            self.search.board_analyses += 1;
+            return legal;
+        }
+        let occ = window::occupancy(self.lattice.codes(), self.lattice.row_stride(), c);
+        if let Some(legal) = window::legal_moves(occ, required, targets, moore) {
+            self.search.window9 += 1;
+            return legal;
+        }
+        self.lattice_legal(c, required, targets, moore)
+    }
+
+    /// The analysis on a small robot's bit board, if the robot is small and
+    /// its box fits.
+    #[inline]
+    fn board_legal(&mut self, p: Pos, required: &RequiredPieces, targets: u8, moore: bool) -> Option<u8> {
+        if self.positions.len() > BOARD_MAX_MODULES {
+            return None;
+        }
+        let groups = &required.cells[..required.count as usize];
+        let mut legal = board::legal_targets(&self.positions, self.bounds, p, groups, targets, moore);
+        if legal.is_none() && !self.bounds_tight {
+            // The box grew loose with the robot's moves: tighten it and retry.
+            self.bounds = board::Bounds::of(&self.positions);
+            self.bounds_tight = true;
+            legal = board::legal_targets(&self.positions, self.bounds, p, groups, targets, moore);
+        }
+        legal
+    }
+
+    /// The analysis by one search of the robot without the mover (on cell
+    /// `c`), seeded with each ring piece's required cells.
+    fn lattice_legal(&mut self, c: usize, required: &RequiredPieces, targets: u8, moore: bool) -> u8 {
+        let ring = *self.lattice.ring();
+        let groups = required.count as usize;
+        let mut seeds = [(0u8, 0usize); 8];
+        let mut n = 0;
+        for (g, &cells) in required.cells[..groups].iter().enumerate() {
+            for d in bits(cells) {
+                seeds[n] = (g as u8, c.wrapping_add_signed(ring[d]));
+                n += 1;
+            }
+        }
+        let around = Around {
+            lattice: &self.lattice,
+            modules: &self.tables.modules,
+            mask: if moore { 0xFF } else { EDGE_CELLS },
+            mover: c,
+        };
+        let pieces = self.search.pieces(&around, &seeds[..n], groups);
+        let mut legal = 0;
+        for d in bits(targets) {
+            let mut touched = 0u8;
+            around.for_each(c.wrapping_add_signed(ring[d]), |nb| touched |= 1 << self.search.piece_of(nb, &pieces));
+            if touched == pieces.all {
+                legal |= 1 << d;
+            }
+        }
+        legal
+    }
+}
+
+/// The module cells next to a cell, read from its cached ring code, with
+/// the model's connectivity, leaving out the mover: the robot without the
+/// mover, as a search walks it (the cells themselves are not changed).
+struct Around<'a> {
+    lattice: &'a Lattice,
+    modules: &'a [u8],
+    /// Which ring directions connect: all eight, or the four edges.
+    mask: u8,
+    mover: usize,
+}
+
+impl Around<'_> {
+    /// Calls `f` with each module cell next to `cell` (the mover excepted).
+    #[inline]
+    fn for_each(&self, cell: usize, mut f: impl FnMut(usize)) {
+        let ring = self.lattice.ring();
+        let mut dirs = self.modules[self.lattice.ring_code(cell) as usize] & self.mask;
+        while dirs != 0 {
+            let nb = cell.wrapping_add_signed(ring[dirs.trailing_zeros() as usize & 7]);
+            dirs &= dirs - 1;
+            if nb != self.mover {
+                f(nb);
+            }
+        }
+    }
+}
+
+/// Scratch space and statistics of the searches, reused across queries.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Search {
+    /// Per lattice cell: `epoch << 3 | group` once a search of this epoch
+    /// reached it.
+    mark: Vec<u32>,
+    epoch: u32,
+    queue: Vec<u32>,
+    /// The groups' current roots (searches that met share one).
+    root: [u8; 8],
+    /// See [`LegalityStats`].
+    open_moves: u64,
+    cuts: u64,
+    analyses: u64,
+    board_analyses: u64,
+    window9: u64,
+}
+
+/// The pieces a [`Search::pieces`] found.
+#[derive(Clone, Copy, Debug)]
+struct Pieces {
+    /// The searches that stopped growing (whole pieces), as bits of their roots.
+    finished: u8,
+    /// The root of the one search still growing: every module cell no
+    /// finished search reached belongs to its piece.
+    last: u8,
+    /// Bits of every piece's root.
+    all: u8,
+}
+
+impl Search {
+    /// Forgets the cells' marks (after the lattice was rebuilt).
+    pub(super) fn forget_cells(&mut self) {
+        self.mark.clear();
+    }
+
+    /// The analyses so far that needed a robot-wide search (board or lattice).
+    pub(super) fn robot_searches(&self) -> u64 {
+        self.analyses - self.window9
+    }
+
+    /// Of [`Search::robot_searches`], those on a small robot's bit board.
+    pub(super) fn board_searches(&self) -> u64 {
+        self.board_analyses
+    }
+
+    /// The pieces of the robot (as `around` walks it) that hold the
+    /// `groups` seed groups (`seeds` lists each group's cells as
+    /// `(group, cell)`; at most four groups). One breadth-first search
+    /// grows from all groups at once, a layer at a time; groups whose
+    /// searches meet are one piece; a group with nothing left to visit has
+    /// found a whole piece, and the rest go on until only one still grows.
+    fn pieces(&mut self, around: &Around<'_>, seeds: &[(u8, usize)], groups: usize) -> Pieces {
+        debug_assert!((2..=4).contains(&groups));
+        let len = around.lattice.len();
+        if self.mark.len() != len {
+            self.mark = vec![0; len];
+            self.epoch = 0;
+        }
+        self.epoch += 1;
+        if self.epoch >= 1 << 29 {
+            self.mark.fill(0);
+            self.epoch = 1;
+        }
+        let epoch = self.epoch << 3;
+        // Group and root indices are below 8, so the `& 7` indexing of these
+        // eight-slot arrays needs no bounds checks.
+        self.root = [0, 1, 2, 3, 4, 5, 6, 7];
+        let mut pending = [0u32; 8];
+        self.queue.clear();
+        for &(g, cell) in seeds {
+            self.mark[cell] = epoch | u32::from(g);
+            self.queue.push(cell as u32);
+            pending[g as usize & 7] += 1;
+        }
+        let mut growing = (1u8 << groups) - 1;
+        let mut finished = 0u8;
+        let mut head = 0;
+        let (mark, queue, root) = (&mut self.mark, &mut self.queue, &mut self.root);
+        while growing & (growing - 1) != 0 {
+            // Every growing group has cells waiting, so the queue is not empty.
+            let cell = queue[head] as usize;
+            head += 1;
+            let g = root[(mark[cell] & 7) as usize];
+            let gi = g as usize & 7;
+            pending[gi] -= 1;
+            around.for_each(cell, |nb| {
+                let m = mark[nb];
+                if m & !7 != epoch {
+                    mark[nb] = epoch | u32::from(g);
+                    queue.push(nb as u32);
+                    pending[gi] += 1;
+                    return;
+                }
+                let other = root[(m & 7) as usize];
+                if other != g {
+                    debug_assert!(finished & (1 << other) == 0, "a whole piece met another search");
+                    for r in root.iter_mut() {
+                        if *r == other {
+                            *r = g;
+                        }
+                    }
+                    pending[gi] += pending[other as usize & 7];
+                    pending[other as usize & 7] = 0;
+                    growing &= !(1 << other);
+                }
+            });
+            if pending[gi] == 0 && growing & (1 << g) != 0 {
+                growing &= !(1 << g);
+                finished |= 1 << g;
+            }
+        }
+        let all = root[..groups].iter().fold(0u8, |acc, &r| acc | (1 << r));
+        Pieces { finished, last: growing.trailing_zeros() as u8, all }
+    }
+
+    /// The root of the piece holding the module cell `cell`, after [`Search::pieces`].
+    #[inline]
+    fn piece_of(&self, cell: usize, pieces: &Pieces) -> u8 {
+        let m = self.mark[cell];
+        if m & !7 == self.epoch << 3 {
+            let root = self.root[(m & 7) as usize];
+            if pieces.finished & (1 << root) != 0 {
+                return root;
+            }
+        }
+        pieces.last
+    }
+}
