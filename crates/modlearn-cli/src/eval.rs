@@ -44,6 +44,7 @@ pub fn main(args: EvalArgs) -> Result<()> {
     if let Some(t) = policy.trained_in {
         world_args.motion = world_args.motion.or(Some(t.motion));
         world_args.turns = world_args.turns.or(Some(t.turns));
+        world_args.timing = world_args.timing.or(Some(t.timing));
     }
     if policy.per_module() && world_args.scenario.is_none() {
         world_args.modules = world_args.modules.or(Some(policy.modules));

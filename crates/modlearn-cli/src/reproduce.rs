@@ -985,7 +985,8 @@ fn report(
         "The paper does not state its episode length, learning rate, temperature or the exact motion rules. We use \
          SPEC v1: `T = 50` turns (the paper's rewards, 37.7 = 94%, imply an achievable reward of about 40, so its `T` was \
          probably 40), `α = {}` and `τ = {}` (the defaults, chosen by the sweep in `docs/learning-defaults.md`), random module order \
-         every turn, and the `free` motion model (Moore-connected \"dots\" moving over their peers) as the headline, with \
+         every turn, sequential decision timing (a module observes just before it acts, as in the paper; every number \
+         here uses it, none the `turn-start` timing of SPEC v2 section 6), and the `free` motion model (Moore-connected \"dots\" moving over their peers) as the headline, with \
          the `sliding`-squares model as its own section. Convergence is SPEC section 9's rule (blocks of 100 episodes, \
          a plateau of 10 blocks within ±2% of T); the paper's own rule is not stated. Percentages are of `T`.\n",
         LearnConfig::default().alpha,

@@ -67,6 +67,7 @@ pub fn report(args: &RunArgs, resolved: &Resolved, modules: usize, rewards: &[f6
             "turns": turns,
             "motion": resolved.config.motion.name(),
             "observation": resolved.config.observation.name(),
+            "timing": resolved.config.timing.name(),
             "controller": args.controller,
             "seed": args.seed,
             "mean_reward": mean,
@@ -78,13 +79,14 @@ pub fn report(args: &RunArgs, resolved: &Resolved, modules: usize, rewards: &[f6
         println!("{v}");
     } else {
         println!(
-            "{} episode{} of `{}`, {} modules, T = {}, {} motion: reward {:.3} ± {:.3} ({:.1}% ± {:.1}% of T)",
+            "{} episode{} of `{}`, {} modules, T = {}, {} motion, {} timing: reward {:.3} ± {:.3} ({:.1}% ± {:.1}% of T)",
             args.episodes,
             if args.episodes == 1 { "" } else { "s" },
             args.controller,
             modules,
             turns,
             resolved.config.motion,
+            resolved.config.timing,
             mean,
             std,
             percent_of_t(mean, turns),

@@ -4,8 +4,8 @@
 use anyhow::{Context, Result};
 use clap::Args;
 use modlearn_sim::{
-    DEFAULT_TURNS, GroundMode, ModuleOrder, MotionModel, ObservationMode, Pos, Scenario, World, WorldConfig,
-    default_shape,
+    DEFAULT_TURNS, DecisionTiming, GroundMode, ModuleOrder, MotionModel, ObservationMode, Pos, Scenario, World,
+    WorldConfig, default_shape,
 };
 use std::path::PathBuf;
 
@@ -35,6 +35,13 @@ pub struct WorldArgs {
     /// (reads as empty) [default: solid]
     #[arg(long)]
     pub ground: Option<GroundMode>,
+    /// Decision timing: sequential (each module observes just before it acts,
+    /// seeing the moves made earlier in the turn; the paper's) or turn-start
+    /// (all observe and choose at the turn's start, then the moves execute in
+    /// the turn's order; the Python Parallel environment's) [default:
+    /// sequential, or the scenario's; eval: the policy's]
+    #[arg(long)]
+    pub timing: Option<DecisionTiming>,
     /// Scenario file: an ASCII map (`o` module, `#` obstacle, `.` empty, last
     /// line on the ground) with optional `key = value` header lines
     #[arg(long, value_name = "FILE")]
@@ -78,6 +85,7 @@ impl WorldArgs {
             ground: self.ground.or(sc.and_then(|s| s.ground)).unwrap_or_default(),
             order: self.order.or(sc.and_then(|s| s.order)).unwrap_or_default(),
             turns: self.turns.or(sc.and_then(|s| s.turns)).unwrap_or(DEFAULT_TURNS),
+            timing: self.timing.or(sc.and_then(|s| s.timing)).unwrap_or_default(),
         };
         anyhow::ensure!(config.turns > 0, "the number of turns must be at least 1");
         let shape = match (self.modules, sc) {

@@ -170,6 +170,7 @@ pub struct WorldSection {
     pub order: Option<modlearn_sim::ModuleOrder>,
     pub observation: Option<modlearn_sim::ObservationMode>,
     pub ground: Option<modlearn_sim::GroundMode>,
+    pub timing: Option<modlearn_sim::DecisionTiming>,
     pub scenario: Option<PathBuf>,
 }
 
@@ -252,6 +253,7 @@ impl TrainArgs {
             ("--order", w.order.is_some()),
             ("--observation", w.observation.is_some()),
             ("--ground", w.ground.is_some()),
+            ("--timing", w.timing.is_some()),
             ("--scenario", w.scenario.is_some()),
             ("--algo", self.algo.is_some()),
             ("--episodes", self.episodes.is_some()),
@@ -307,6 +309,7 @@ impl TrainArgs {
             order: w.order.or(fw.order),
             observation: w.observation.or(fw.observation),
             ground: w.ground.or(fw.ground),
+            timing: w.timing.or(fw.timing),
             // A scenario named in a config file is relative to that file's folder.
             scenario: w.scenario.clone().or(fw.scenario.as_ref().map(|sc| match &self.config {
                 Some(cfg) if sc.is_relative() => cfg.parent().unwrap_or(Path::new("")).join(sc),
@@ -393,6 +396,7 @@ impl TrainArgs {
             order: Some(resolved.config.order),
             observation: Some(resolved.config.observation),
             ground: Some(resolved.config.ground),
+            timing: Some(resolved.config.timing),
             scenario: world_args.scenario,
         };
         Ok(ResolvedTrain { world, learn: file.learn, run: file.run, spec })
@@ -443,6 +447,7 @@ impl ResolvedTrain {
                 order: Some(spec.config.order),
                 observation: Some(spec.config.observation),
                 ground: Some(spec.config.ground),
+                timing: Some(spec.config.timing),
                 scenario: None,
             },
             learn,
@@ -605,9 +610,10 @@ pub fn main(args: TrainArgs) -> Result<()> {
     let summary = summary_json(&cfg, &runs);
     let agg = &summary["aggregate"];
     println!(
-        "{} {} seed(s): {}/{} converged; final reward {:.2} ± {:.2} ({:.1}% of T); results in {}",
+        "{} {} seed(s), {} timing: {}/{} converged; final reward {:.2} ± {:.2} ({:.1}% of T); results in {}",
         cfg.learn.algo,
         runs.len(),
+        cfg.spec.config.timing,
         agg["converged"],
         runs.len(),
         agg["final_mean_reward"].as_f64().unwrap_or(f64::NAN),

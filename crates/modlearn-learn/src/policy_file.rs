@@ -61,13 +61,17 @@ pub struct PolicyFile {
     pub trained_in: Option<TrainedIn>,
 }
 
-/// The world settings a policy was trained in.
+/// The world settings a policy was trained in (and is evaluated in unless told otherwise).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct TrainedIn {
     /// The motion model.
     pub motion: modlearn_sim::MotionModel,
     /// Turns per episode.
     pub turns: u32,
+    /// The decision timing (absent, so sequential, in files of sequential
+    /// runs and of older versions).
+    #[serde(default, skip_serializing_if = "modlearn_sim::DecisionTiming::is_sequential")]
+    pub timing: modlearn_sim::DecisionTiming,
 }
 
 /// How a policy is evaluated.

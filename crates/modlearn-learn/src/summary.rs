@@ -128,6 +128,8 @@ pub struct TrainSummary {
     pub turns: u32,
     /// The motion model's name.
     pub motion: &'static str,
+    /// The decision timing's name (SPEC v2 section 6).
+    pub timing: &'static str,
     /// Episodes per seed.
     pub episodes: u64,
     /// One entry per seed.
@@ -153,6 +155,7 @@ impl TrainSummary {
             modules: spec.modules(),
             turns,
             motion: spec.config.motion.name(),
+            timing: spec.config.timing.name(),
             episodes,
             runs: runs.to_vec(),
             aggregate: Aggregate {

@@ -386,6 +386,7 @@ impl Trainer {
             trained_in: Some(crate::policy_file::TrainedIn {
                 motion: self.spec.config.motion,
                 turns: self.spec.config.turns,
+                timing: self.spec.config.timing,
             }),
         }
     }

@@ -3,7 +3,7 @@
 //! live here, in Rust; Python only passes actions in and reads values out.
 
 use crate::setup::WorldOpts;
-use modlearn_sim::{Action, Observer, Pos, SimRng, Stepper, TraceWriter, World, rng_from_seed};
+use modlearn_sim::{Action, DecisionTiming, Observer, Pos, SimRng, Stepper, TraceWriter, World, rng_from_seed};
 use numpy::ndarray::Array3;
 use numpy::{IntoPyArray, PyArray1, PyArray3};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -28,15 +28,42 @@ pub fn action(a: i64) -> PyResult<Action> {
 /// start permutation and the turn orders), in the same sequence as
 /// `World::run_episode`; so under a fixed action sequence the episode equals
 /// the CLI's for the same seed.
+///
+/// Under decision timing `turn-start` (the Parallel environment's) the
+/// episode advances a whole turn at a time ([`Episode::step_turn`]).
+///
+/// An episode pickles through its world settings and generator state: the
+/// state holds the settings as given, the generator as it was just before this
+/// episode's start, and the episode's actions so far; unpickling rebuilds the
+/// world and replays them, which restores the exact episode (the simulator is
+/// a pure function of these), trace and last event included.
 #[pyclass(module = "modlearn._modlearn")]
 pub struct Episode {
+    opts: WorldOpts,
     stepper: Stepper,
     rng: SimRng,
     record: bool,
     trace: Option<TraceWriter<Vec<u8>>>,
     trace_text: String,
     last: Option<modlearn_sim::ActionEvent>,
+    /// The generator just before this episode's start (`None` before the first).
+    episode_rng: Option<SimRng>,
+    /// This episode's actions: as executed (sequential), or by id per turn (turn-start).
+    log: Vec<u8>,
 }
+
+/// What a pickled [`Episode`] holds (JSON, `__reduce__`).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct EpisodeState {
+    version: u32,
+    opts: WorldOpts,
+    record: bool,
+    rng: SimRng,
+    episode_rng: Option<SimRng>,
+    log: Vec<u8>,
+}
+
+const STATE_VERSION: u32 = 1;
 
 impl Episode {
     fn finish_trace(&mut self) {
@@ -65,6 +92,7 @@ impl Episode {
             .stepper
             .step(a, &mut self.rng)
             .ok_or_else(|| PyRuntimeError::new_err("the episode is over: call reset() first"))?;
+        self.log.push(a.index() as u8);
         if let Some(tw) = self.trace.as_mut() {
             tw.action(self.stepper.world(), &event);
         }
@@ -73,6 +101,99 @@ impl Episode {
             self.finish_trace();
         }
         Ok(event.outcome.to.x - event.outcome.from.x)
+    }
+
+    fn is_turn_start(&self) -> bool {
+        self.world().config().timing == DecisionTiming::TurnStart
+    }
+
+    /// A whole turn under `turn-start`: observations at the turn's start.
+    fn turn_start_turn(&mut self, acts: &[Action]) -> PyResult<Vec<i32>> {
+        let mut dx = vec![0; acts.len()];
+        let (trace, last) = (&mut self.trace, &mut self.last);
+        let stepped = self.stepper.step_turn(acts, &mut self.rng, |w, e| {
+            dx[e.module.index()] += e.outcome.to.x - e.outcome.from.x;
+            if let Some(tw) = trace.as_mut() {
+                tw.action(w, e);
+            }
+            *last = Some(*e);
+        });
+        if !stepped {
+            return Err(PyRuntimeError::new_err("the episode is over: call reset() first"));
+        }
+        self.log.extend(acts.iter().map(|a| a.index() as u8));
+        if self.stepper.is_done() {
+            self.finish_trace();
+        }
+        Ok(dx)
+    }
+
+    fn build(opts: WorldOpts, rng: SimRng, record: bool) -> PyResult<Episode> {
+        let world = opts.resolve()?.world()?;
+        Ok(Episode {
+            opts,
+            stepper: Stepper::new(world),
+            rng,
+            record,
+            trace: None,
+            trace_text: String::new(),
+            last: None,
+            episode_rng: None,
+            log: Vec::new(),
+        })
+    }
+
+    fn start(&mut self) {
+        self.episode_rng = Some(self.rng.clone());
+        self.log.clear();
+        self.stepper.reset(&mut self.rng);
+        self.last = None;
+        self.trace_text.clear();
+        self.trace = None;
+        if self.record {
+            let mut tw = TraceWriter::new(Vec::new());
+            tw.episode_start(self.stepper.world());
+            self.trace = Some(tw);
+        }
+    }
+
+    fn state(&self) -> EpisodeState {
+        EpisodeState {
+            version: STATE_VERSION,
+            opts: self.opts.clone(),
+            record: self.record,
+            rng: self.rng.clone(),
+            episode_rng: self.episode_rng.clone(),
+            log: self.log.clone(),
+        }
+    }
+
+    /// Rebuilds an episode from its state: the world, then this episode's
+    /// start and actions replayed; the generator must end where it was.
+    fn restore(st: EpisodeState) -> PyResult<Episode> {
+        let bad = |msg: &str| PyValueError::new_err(format!("not a modlearn episode state: {msg}"));
+        if st.version != STATE_VERSION {
+            return Err(bad(&format!("version {} (expected {STATE_VERSION})", st.version)));
+        }
+        let Some(start_rng) = st.episode_rng else {
+            return Episode::build(st.opts, st.rng, st.record);
+        };
+        let mut ep = Episode::build(st.opts, start_rng, st.record)?;
+        ep.start();
+        let acts = st.log.iter().map(|&a| action(a as i64)).collect::<PyResult<Vec<_>>>()?;
+        if ep.is_turn_start() {
+            for turn in acts.chunks(ep.world().len()) {
+                ep.turn_start_turn(turn)?;
+            }
+        } else {
+            for &a in &acts {
+                ep.step_one(a)?;
+            }
+        }
+        if ep.rng != st.rng {
+            return Err(bad("its generator does not follow from its actions"));
+        }
+        Ok(ep)
     }
 }
 
@@ -86,7 +207,7 @@ fn cells(ps: &[Pos]) -> Vec<(i32, i32)> {
 #[pymethods]
 impl Episode {
     #[new]
-    #[pyo3(signature = (seed=1, record=false, modules=None, turns=None, motion=None, order=None, observation=None, ground=None, scenario=None))]
+    #[pyo3(signature = (seed=1, record=false, modules=None, turns=None, motion=None, order=None, observation=None, ground=None, timing=None, scenario=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         seed: u64,
@@ -97,18 +218,11 @@ impl Episode {
         order: Option<String>,
         observation: Option<String>,
         ground: Option<String>,
+        timing: Option<String>,
         scenario: Option<(String, String)>,
     ) -> PyResult<Episode> {
-        let opts = WorldOpts { modules, turns, motion, order, observation, ground, scenario };
-        let world = opts.resolve()?.world()?;
-        Ok(Episode {
-            stepper: Stepper::new(world),
-            rng: rng_from_seed(seed),
-            record,
-            trace: None,
-            trace_text: String::new(),
-            last: None,
-        })
+        let opts = WorldOpts { modules, turns, motion, order, observation, ground, timing, scenario };
+        Episode::build(opts, rng_from_seed(seed), record)
     }
 
     /// Starts a fresh episode; `seed` re-seeds the generator, else it continues.
@@ -117,15 +231,31 @@ impl Episode {
         if let Some(s) = seed {
             self.rng = rng_from_seed(s);
         }
-        self.stepper.reset(&mut self.rng);
-        self.last = None;
-        self.trace_text.clear();
-        self.trace = None;
-        if self.record {
-            let mut tw = TraceWriter::new(Vec::new());
-            tw.episode_start(self.stepper.world());
-            self.trace = Some(tw);
-        }
+        self.start();
+    }
+
+    /// The episode's state as JSON text (see the class doc); `from_state` restores it.
+    fn state_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.state()).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    }
+
+    /// The episode saved by `state_json`, exactly as it was.
+    #[staticmethod]
+    fn from_state(state: &str) -> PyResult<Episode> {
+        let st: EpisodeState = serde_json::from_str(state)
+            .map_err(|e| PyValueError::new_err(format!("not a modlearn episode state: {e}")))?;
+        Episode::restore(st)
+    }
+
+    /// Pickling: `Episode.from_state(state_json)`.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let from_state = slf.get_type().getattr("from_state")?;
+        Ok((from_state, (slf.borrow().state_json()?,)))
+    }
+
+    /// An independent copy of the episode, in the same state.
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> PyResult<Episode> {
+        Episode::restore(self.state())
     }
 
     /// The next module to act, or -1 once the episode is over.
@@ -157,6 +287,11 @@ impl Episode {
     /// module's own change in x, and the next module to act (-1 at the end).
     #[inline]
     fn step(&mut self, action: i64) -> PyResult<(i32, i64)> {
+        if self.is_turn_start() {
+            return Err(PyRuntimeError::new_err(
+                "this episode uses decision timing turn-start: step whole turns with step_turn()",
+            ));
+        }
         let a = crate::episode::action(action)?;
         let dx = self.step_one(a)?;
         Ok((dx, self.current()))
@@ -165,6 +300,8 @@ impl Episode {
     /// A whole turn, Parallel-style: `actions[m]` is module m's action, all
     /// chosen beforehand; they execute in this turn's order (a move that has
     /// become impossible is not executed). Returns each module's change in x.
+    /// Under timing `turn-start` the trace's `obs` is each module's observation
+    /// at the turn's start; under `sequential`, just before it moves.
     fn step_turn(&mut self, actions: Vec<i64>) -> PyResult<Vec<i32>> {
         let n = self.world().len();
         if actions.len() != n {
@@ -174,6 +311,9 @@ impl Episode {
             return Err(PyRuntimeError::new_err("step_turn() in the middle of a turn"));
         }
         let acts = actions.iter().map(|&a| action(a)).collect::<PyResult<Vec<_>>>()?;
+        if self.is_turn_start() {
+            return self.turn_start_turn(&acts);
+        }
         let mut dx = vec![0; n];
         for _ in 0..n {
             let m = self.stepper.current().ok_or_else(|| PyRuntimeError::new_err("the episode is over"))?;
@@ -186,6 +326,18 @@ impl Episode {
     fn legal_actions(&mut self) -> Vec<bool> {
         let set = self.stepper.legal_actions();
         Action::ALL.iter().map(|&a| set.contains(a)).collect()
+    }
+
+    /// Every module's possible actions now, as 9 flags each, by id (under
+    /// `turn-start`, between turns: the masks at observation time).
+    fn legal_actions_all(&mut self) -> Vec<Vec<bool>> {
+        let n = self.stepper.world().len();
+        (0..n as u32)
+            .map(|m| {
+                let set = self.stepper.legal_actions_of(modlearn_sim::ModuleId(m));
+                Action::ALL.iter().map(|&a| set.contains(a)).collect()
+            })
+            .collect()
     }
 
     /// The last action as `(turn, module, obs, action, moved, from, to, fall)`.
@@ -285,6 +437,10 @@ impl Episode {
     #[getter]
     fn ground(&self) -> &'static str {
         self.world().config().ground.name()
+    }
+    #[getter]
+    fn timing(&self) -> &'static str {
+        self.world().config().timing.name()
     }
     #[getter]
     fn order_mode(&self) -> &'static str {

@@ -284,6 +284,15 @@ pub fn run(
     if episodes == 0 {
         return Err(PyValueError::new_err("episodes must be at least 1"));
     }
+    let mut world = world;
+    if let (None, ControllerSpec::Policy { json, .. }) = (&world.timing, &controller) {
+        // As `modlearn eval`: a policy is evaluated with the timing it was trained with.
+        if let Ok(p) = serde_json::from_str::<PolicyFile>(json)
+            && let Some(t) = p.trained_in
+        {
+            world.timing = Some(t.timing.name().to_string());
+        }
+    }
     let resolved = world.resolve()?;
     let mut w = resolved.world()?;
     let mut ctrl = build_controller(&controller, &w)?;
@@ -311,6 +320,7 @@ pub fn run(
         "turns": turns,
         "motion": resolved.config.motion.name(),
         "observation": resolved.config.observation.name(),
+        "timing": resolved.config.timing.name(),
         "controller": controller_name,
         "seed": seed,
         "mean_reward": mean,

@@ -25,7 +25,7 @@ use setup::WorldOpts;
     schedule=None, stage_budget=None, block=None,
     preset=None, baseline=None, alpha_decay=None, tau_start=None, tau_episodes=None, normalize=None,
     share_reward=None, share_params=None,
-    modules=None, turns=None, motion=None, order=None, observation=None, ground=None, scenario=None))]
+    modules=None, turns=None, motion=None, order=None, observation=None, ground=None, timing=None, scenario=None))]
 #[allow(clippy::too_many_arguments)]
 fn train(
     py: Python<'_>,
@@ -59,9 +59,10 @@ fn train(
     order: Option<String>,
     observation: Option<String>,
     ground: Option<String>,
+    timing: Option<String>,
     scenario: Option<(String, String)>,
 ) -> PyResult<String> {
-    let world = WorldOpts { modules, turns, motion, order, observation, ground, scenario };
+    let world = WorldOpts { modules, turns, motion, order, observation, ground, timing, scenario };
     let learn = LearnOpts {
         algo,
         alpha,
@@ -90,7 +91,7 @@ fn train(
 #[pyfunction]
 #[pyo3(signature = (*, controller_name, controller=None, table=None, policy_json=None, greedy=false,
     episodes=1000, seed=1, trace=false,
-    modules=None, turns=None, motion=None, order=None, observation=None, ground=None, scenario=None))]
+    modules=None, turns=None, motion=None, order=None, observation=None, ground=None, timing=None, scenario=None))]
 #[allow(clippy::too_many_arguments)]
 fn run(
     py: Python<'_>,
@@ -108,9 +109,10 @@ fn run(
     order: Option<String>,
     observation: Option<String>,
     ground: Option<String>,
+    timing: Option<String>,
     scenario: Option<(String, String)>,
 ) -> PyResult<(String, Option<String>)> {
-    let world = WorldOpts { modules, turns, motion, order, observation, ground, scenario };
+    let world = WorldOpts { modules, turns, motion, order, observation, ground, timing, scenario };
     let spec = match (controller, table, policy_json) {
         (_, Some(t), _) => ControllerSpec::Table(t),
         (_, _, Some(json)) => ControllerSpec::Policy { json, greedy },

@@ -6,14 +6,15 @@
 
 use modlearn_learn::{ShapeSpec, WorldSpec};
 use modlearn_sim::{
-    DEFAULT_TURNS, GroundMode, ModuleOrder, MotionModel, ObservationMode, Pos, Scenario, World, WorldConfig,
+    DEFAULT_TURNS, DecisionTiming, GroundMode, ModuleOrder, MotionModel, ObservationMode, Pos, Scenario, World, WorldConfig,
     default_shape,
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 /// The world settings every entry point accepts (the keys of `modlearn run`).
-#[derive(Clone, Debug, Default)]
+/// Serialisable, so that a pickled environment carries its world as given.
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct WorldOpts {
     pub modules: Option<usize>,
     pub turns: Option<u32>,
@@ -21,6 +22,7 @@ pub struct WorldOpts {
     pub order: Option<String>,
     pub observation: Option<String>,
     pub ground: Option<String>,
+    pub timing: Option<String>,
     /// `(name for messages, map text)`.
     pub scenario: Option<(String, String)>,
 }
@@ -68,6 +70,7 @@ impl WorldOpts {
             ground: parse::<GroundMode>(&self.ground)?.or(sc.and_then(|s| s.ground)).unwrap_or_default(),
             order: parse::<ModuleOrder>(&self.order)?.or(sc.and_then(|s| s.order)).unwrap_or_default(),
             turns: self.turns.or(sc.and_then(|s| s.turns)).unwrap_or(DEFAULT_TURNS),
+            timing: parse::<DecisionTiming>(&self.timing)?.or(sc.and_then(|s| s.timing)).unwrap_or_default(),
         };
         if config.turns == 0 {
             return Err(PyValueError::new_err("turns must be at least 1"));

@@ -80,12 +80,105 @@ impl VecEnvCore {
             (true, n) => Array3::from_shape_vec((b, n, w), obs).expect("shape").into_pyarray(py).into_any(),
         }
     }
+    /// One turn in every world; with `want_final`, also the last observations
+    /// of the worlds whose episode ended.
+    #[allow(clippy::type_complexity)]
+    fn turn_all<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArray2<'py, i64>,
+        want_final: bool,
+    ) -> PyResult<(
+        Bound<'py, pyo3::PyAny>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray1<bool>>,
+        Option<Bound<'py, pyo3::PyAny>>,
+    )> {
+        if !self.parallel {
+            return Err(PyValueError::new_err("this VecEnv is in AEC mode: use step(actions of shape (num_envs,))"));
+        }
+        let (b, n) = (self.slots.len(), self.n);
+        if actions.shape() != [b, n] {
+            return Err(PyValueError::new_err(format!(
+                "expected actions of shape ({b}, {n}) (worlds × modules), got {:?}",
+                actions.shape()
+            )));
+        }
+        let acts = actions.as_slice().map_err(|_| PyValueError::new_err("actions must be a contiguous array"))?;
+        if let Some((i, &a)) = acts.iter().enumerate().find(|(_, a)| !(0..9).contains(*a)) {
+            return Err(PyValueError::new_err(format!(
+                "actions[{}, {}] = {a} is outside 0..=8 ({ACTION_NAMES})",
+                i / n,
+                i % n
+            )));
+        }
+        let (digits, mode, w, global) = (self.digits, self.mode, self.width(), self.global);
+        let mut obs = vec![0i64; b * n * w];
+        let mut rewards = vec![0f64; b * n];
+        let mut dones = vec![false; b];
+        // Without `want_final`, one unused slot per world keeps the zips aligned.
+        let last_per = if want_final { n * w } else { 1 };
+        let mut last = vec![0i64; b * last_per];
+        py.detach(|| {
+            let threads = self.threads;
+            let body = |((s, f), ((o, r), (a, d))): (
+                (&mut Slot, &mut [i64]),
+                ((&mut [i64], &mut [f64]), (&[i64], &mut bool)),
+            )| {
+                for _ in 0..n {
+                    let m = s.stepper.current().expect("a live episode");
+                    let ev = s.stepper.step(Action::ALL[a[m.index()] as usize], &mut s.rng).expect("a step");
+                    if !global {
+                        r[m.index()] += (ev.outcome.to.x - ev.outcome.from.x) as f64;
+                    }
+                }
+                *d = s.stepper.is_done();
+                if *d {
+                    if want_final {
+                        for m in 0..n {
+                            encode(s.world(), ModuleId(m as u32), digits, mode, &mut f[m * w..(m + 1) * w]);
+                        }
+                    }
+                    s.last_return = s.stepper.reward();
+                    s.episodes += 1;
+                    if global {
+                        r.iter_mut().for_each(|x| *x = s.last_return);
+                    }
+                    s.stepper.reset(&mut s.rng);
+                }
+                for m in 0..n {
+                    encode(s.world(), ModuleId(m as u32), digits, mode, &mut o[m * w..(m + 1) * w]);
+                }
+            };
+            if threads && b >= PARALLEL_MIN / 8 {
+                self.slots
+                    .par_iter_mut()
+                    .zip(last.par_chunks_mut(last_per))
+                    .zip(
+                        obs.par_chunks_mut(n * w)
+                            .zip(rewards.par_chunks_mut(n))
+                            .zip(acts.par_chunks(n).zip(dones.par_iter_mut())),
+                    )
+                    .for_each(body);
+            } else {
+                self.slots
+                    .iter_mut()
+                    .zip(last.chunks_mut(last_per))
+                    .zip(obs.chunks_mut(n * w).zip(rewards.chunks_mut(n)).zip(acts.chunks(n).zip(dones.iter_mut())))
+                    .for_each(body);
+            }
+        });
+        let obs = self.obs_array(py, obs, n);
+        let rewards = Array2::from_shape_vec((b, n), rewards).expect("shape").into_pyarray(py);
+        let last = want_final.then(|| self.obs_array(py, last, n));
+        Ok((obs, rewards, dones.into_pyarray(py), last))
+    }
 }
 
 #[pymethods]
 impl VecEnvCore {
     #[new]
-    #[pyo3(signature = (num_envs, seed=1, parallel=false, digits=false, global_reward=false, threads=true, modules=None, turns=None, motion=None, order=None, observation=None, ground=None, scenario=None))]
+    #[pyo3(signature = (num_envs, seed=1, parallel=false, digits=false, global_reward=false, threads=true, modules=None, turns=None, motion=None, order=None, observation=None, ground=None, timing=None, scenario=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_envs: usize,
@@ -100,12 +193,28 @@ impl VecEnvCore {
         order: Option<String>,
         observation: Option<String>,
         ground: Option<String>,
+        timing: Option<String>,
         scenario: Option<(String, String)>,
     ) -> PyResult<VecEnvCore> {
         if num_envs == 0 {
             return Err(PyValueError::new_err("num_envs must be at least 1"));
         }
-        let opts = WorldOpts { modules, turns, motion, order, observation, ground, scenario };
+        // Parallel mode is the turn-start semantics by construction; AEC mode the sequential.
+        let timing = match (parallel, timing.as_deref()) {
+            (true, None | Some("turn-start")) => Some("turn-start".to_string()),
+            (false, None | Some("sequential")) => timing,
+            (true, Some(t)) => {
+                return Err(PyValueError::new_err(format!(
+                    "parallel mode has decision timing turn-start (all modules choose at the turn's start), not `{t}`"
+                )));
+            }
+            (false, Some(t)) => {
+                return Err(PyValueError::new_err(format!(
+                    "AEC mode has decision timing sequential (each module observes just before it acts), not `{t}`: use parallel mode for turn-start"
+                )));
+            }
+        };
+        let opts = WorldOpts { modules, turns, motion, order, observation, ground, timing, scenario };
         let world = opts.resolve()?.world()?;
         let n = world.len();
         let mode = world.config().observation;
@@ -239,70 +348,27 @@ impl VecEnvCore {
         py: Python<'py>,
         actions: PyReadonlyArray2<'py, i64>,
     ) -> PyResult<(Bound<'py, pyo3::PyAny>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<bool>>)> {
-        if !self.parallel {
-            return Err(PyValueError::new_err("this VecEnv is in AEC mode: use step(actions of shape (num_envs,))"));
-        }
-        let (b, n) = (self.slots.len(), self.n);
-        if actions.shape() != [b, n] {
-            return Err(PyValueError::new_err(format!(
-                "expected actions of shape ({b}, {n}) (worlds × modules), got {:?}",
-                actions.shape()
-            )));
-        }
-        let acts = actions.as_slice().map_err(|_| PyValueError::new_err("actions must be a contiguous array"))?;
-        if let Some((i, &a)) = acts.iter().enumerate().find(|(_, a)| !(0..9).contains(*a)) {
-            return Err(PyValueError::new_err(format!(
-                "actions[{}, {}] = {a} is outside 0..=8 ({ACTION_NAMES})",
-                i / n,
-                i % n
-            )));
-        }
-        let (digits, mode, w, global) = (self.digits, self.mode, self.width(), self.global);
-        let mut obs = vec![0i64; b * n * w];
-        let mut rewards = vec![0f64; b * n];
-        let mut dones = vec![false; b];
-        py.detach(|| {
-            let threads = self.threads;
-            let body = |(s, ((o, r), (a, d))): (&mut Slot, ((&mut [i64], &mut [f64]), (&[i64], &mut bool)))| {
-                for _ in 0..n {
-                    let m = s.stepper.current().expect("a live episode");
-                    let ev = s.stepper.step(Action::ALL[a[m.index()] as usize], &mut s.rng).expect("a step");
-                    if !global {
-                        r[m.index()] += (ev.outcome.to.x - ev.outcome.from.x) as f64;
-                    }
-                }
-                *d = s.stepper.is_done();
-                if *d {
-                    s.last_return = s.stepper.reward();
-                    s.episodes += 1;
-                    if global {
-                        r.iter_mut().for_each(|x| *x = s.last_return);
-                    }
-                    s.stepper.reset(&mut s.rng);
-                }
-                for m in 0..n {
-                    encode(s.world(), ModuleId(m as u32), digits, mode, &mut o[m * w..(m + 1) * w]);
-                }
-            };
-            if threads && b >= PARALLEL_MIN / 8 {
-                self.slots
-                    .par_iter_mut()
-                    .zip(
-                        obs.par_chunks_mut(n * w)
-                            .zip(rewards.par_chunks_mut(n))
-                            .zip(acts.par_chunks(n).zip(dones.par_iter_mut())),
-                    )
-                    .for_each(body);
-            } else {
-                self.slots
-                    .iter_mut()
-                    .zip(obs.chunks_mut(n * w).zip(rewards.chunks_mut(n)).zip(acts.chunks(n).zip(dones.iter_mut())))
-                    .for_each(body);
-            }
-        });
-        let obs = self.obs_array(py, obs, n);
-        let rewards = Array2::from_shape_vec((b, n), rewards).expect("shape").into_pyarray(py);
-        Ok((obs, rewards, dones.into_pyarray(py)))
+        let (obs, rewards, dones, _) = self.turn_all(py, actions, false)?;
+        Ok((obs, rewards, dones))
+    }
+
+    /// As `step_turn`, plus each ended world's last observations (the ones
+    /// its episode ended on, before the restart; zeros for worlds that did not
+    /// end), shape (num_envs, N[, 8]): the `terminal_observation` of vector
+    /// adapters.
+    #[allow(clippy::type_complexity)]
+    fn step_turn_final<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArray2<'py, i64>,
+    ) -> PyResult<(
+        Bound<'py, pyo3::PyAny>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, pyo3::PyAny>,
+    )> {
+        let (obs, rewards, dones, last) = self.turn_all(py, actions, true)?;
+        Ok((obs, rewards, dones, last.expect("asked for")))
     }
 
     /// The global reward R of each world's last finished episode (NaN before the first).
@@ -346,5 +412,9 @@ impl VecEnvCore {
     #[getter]
     fn turns(&self) -> u32 {
         self.slots[0].world().config().turns
+    }
+    #[getter]
+    fn timing(&self) -> &'static str {
+        self.slots[0].world().config().timing.name()
     }
 }

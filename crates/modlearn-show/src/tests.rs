@@ -56,6 +56,7 @@ fn world_with_obstacles(turns: u32, motion: MotionModel) -> World {
         observation: ObservationMode::Ternary,
         ground: GroundMode::Solid,
         order: ModuleOrder::Random,
+        ..WorldConfig::default()
     };
     World::new(config, &scenario.obstacles, &scenario.modules).unwrap()
 }

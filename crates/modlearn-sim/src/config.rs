@@ -122,6 +122,31 @@ pub enum ModuleOrder {
 }
 named_enum!(ModuleOrder, "module order", { Random => "random", Fixed => "fixed", PerEpisode => "per-episode" });
 
+/// When a module observes and chooses, relative to the other modules' moves
+/// in the same turn (SPEC v2 section 6).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum DecisionTiming {
+    /// Each module observes just before it acts, seeing the moves made earlier
+    /// in the turn (the paper's, and the AEC environment's).
+    #[default]
+    Sequential,
+    /// Every module observes and chooses at the start of the turn; the chosen
+    /// moves then execute in the turn's order, and a move that earlier moves
+    /// made impossible is not executed (the Parallel environment's).
+    TurnStart,
+}
+named_enum!(DecisionTiming, "decision timing", { Sequential => "sequential", TurnStart => "turn-start" });
+
+impl DecisionTiming {
+    /// Whether this is the default, [`DecisionTiming::Sequential`] (serde skips it,
+    /// so that files of sequential worlds keep their bytes).
+    pub fn is_sequential(&self) -> bool {
+        *self == DecisionTiming::Sequential
+    }
+}
+
 /// The SPEC default episode length `T`.
 pub const DEFAULT_TURNS: u32 = 50;
 
@@ -139,6 +164,9 @@ pub struct WorldConfig {
     pub order: ModuleOrder,
     /// Turns per episode, `T`.
     pub turns: u32,
+    /// When modules observe and choose within a turn.
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "DecisionTiming::is_sequential"))]
+    pub timing: DecisionTiming,
 }
 
 impl Default for WorldConfig {
@@ -149,6 +177,7 @@ impl Default for WorldConfig {
             ground: GroundMode::Solid,
             order: ModuleOrder::Random,
             turns: DEFAULT_TURNS,
+            timing: DecisionTiming::Sequential,
         }
     }
 }

@@ -1,7 +1,7 @@
 //! Episodes: turns of module actions chosen by a [`Controller`], watched by an
 //! [`Observer`] (such as a [`crate::TraceWriter`]).
 
-use crate::config::ModuleOrder;
+use crate::config::{DecisionTiming, ModuleOrder};
 use crate::geometry::{Action, ActionSet, Pos};
 use crate::random::{SimRng, below};
 use crate::world::{ModuleId, MoveOutcome, Observation, World};
@@ -14,6 +14,12 @@ pub struct Decision<'a> {
     turn: u32,
 }
 
+impl<'a> Decision<'a> {
+    pub(crate) fn new(world: &'a mut World, module: ModuleId, observation: Observation, turn: u32) -> Decision<'a> {
+        Decision { world, module, observation, turn }
+    }
+}
+
 impl Decision<'_> {
     /// The acting module.
     #[inline]
@@ -21,7 +27,8 @@ impl Decision<'_> {
         self.module
     }
 
-    /// Its observation, taken just before it acts.
+    /// Its observation, taken just before it acts (decision timing
+    /// `turn-start`: at the turn's start, which is when it chooses).
     #[inline]
     pub fn observation(&self) -> Observation {
         self.observation
@@ -179,15 +186,19 @@ impl EpisodeSummary {
 /// Reusable buffers of the episode loop.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct EpisodeBuffers {
-    order: Vec<u32>,
-    start_x: Vec<i32>,
-    local: Vec<i32>,
+    pub(crate) order: Vec<u32>,
+    pub(crate) start_x: Vec<i32>,
+    pub(crate) local: Vec<i32>,
+    /// Decision timing `turn-start`: each module's observation and choice at
+    /// the turn's start, by id.
+    pub(crate) plan: Vec<(Observation, Action)>,
 }
 
 impl World {
     /// Runs one episode from a fresh start configuration (SPEC section 6):
     /// `T` turns, every module acting once a turn in the configured order,
-    /// observing just before it acts. Local rewards are then in
+    /// observing just before it acts (or, with decision timing `turn-start`,
+    /// every module observing and choosing at the turn's start). Local rewards are then in
     /// [`World::local_rewards`].
     pub fn run_episode<C, O>(&mut self, controller: &mut C, rng: &mut SimRng, observer: &mut O) -> EpisodeSummary
     where
@@ -199,12 +210,15 @@ impl World {
     }
 
     /// Runs one episode from the robot as it stands (after [`World::reset`] or
-    /// [`World::reset_to`]).
+    /// [`World::reset_to`]), with the world's decision timing.
     pub fn run_from_current<C, O>(&mut self, controller: &mut C, rng: &mut SimRng, observer: &mut O) -> EpisodeSummary
     where
         C: Controller + ?Sized,
         O: Observer + ?Sized,
     {
+        if self.config().timing == DecisionTiming::TurnStart {
+            return self.run_turn_start_from_current(controller, rng, observer);
+        }
         let n = self.len();
         let turns = self.config().turns;
         let order_mode = self.config().order;
@@ -253,7 +267,7 @@ impl World {
     }
 }
 
-fn shuffle(order: &mut [u32], rng: &mut SimRng) {
+pub(crate) fn shuffle(order: &mut [u32], rng: &mut SimRng) {
     for i in (1..order.len()).rev() {
         let j = below(rng, i as u32 + 1) as usize;
         order.swap(i, j);

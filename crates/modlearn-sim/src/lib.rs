@@ -32,9 +32,12 @@ mod scenario;
 mod shape;
 mod stepper;
 mod trace;
+mod turn_start;
 mod world;
 
-pub use config::{DEFAULT_TURNS, GroundMode, ModuleOrder, MotionModel, ObservationMode, UnknownValue, WorldConfig};
+pub use config::{
+    DEFAULT_TURNS, DecisionTiming, GroundMode, ModuleOrder, MotionModel, ObservationMode, UnknownValue, WorldConfig,
+};
 pub use episode::{
     ActionEvent, Controller, Decision, EpisodeOutcome, EpisodeSummary, Observer, RandomController, percent_of_t,
 };

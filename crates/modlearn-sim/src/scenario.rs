@@ -14,11 +14,11 @@
 //! `o` is a module, `#` an obstacle, `.` empty; the last map line stands on the
 //! ground (`y = 0`) and its first column is `x = 0`. Lines starting with `//`
 //! are comments, and a line of `=` (the ground, as pictures draw it) is skipped. Header keys: `motion`, `turns`, `observation`, `ground`,
-//! `order`, and `modules = N` (with optional `start = X`), which places the
+//! `order`, `timing`, and `modules = N` (with optional `start = X`), which places the
 //! default start shape of `N` modules with its bottom-left cell at `(X, 0)`
 //! instead of drawing the robot, so one obstacle course serves every size.
 
-use crate::config::{GroundMode, ModuleOrder, MotionModel, ObservationMode, UnknownValue};
+use crate::config::{DecisionTiming, GroundMode, ModuleOrder, MotionModel, ObservationMode, UnknownValue};
 use crate::geometry::Pos;
 use crate::reference;
 use crate::shape::default_shape;
@@ -41,6 +41,8 @@ pub struct Scenario {
     pub ground: Option<GroundMode>,
     /// `order = random|fixed|per-episode`.
     pub order: Option<ModuleOrder>,
+    /// `timing = sequential|turn-start`.
+    pub timing: Option<DecisionTiming>,
     /// Where each module and obstacle was written, for error messages.
     origins: Origins,
 }
@@ -102,7 +104,10 @@ impl fmt::Display for ScenarioProblem {
                 write!(f, "ragged map: this row has {width} cells, the first row has {expected}")
             }
             ScenarioProblem::UnknownKey(k) => {
-                write!(f, "unknown key `{k}` (known: motion, turns, observation, ground, order, modules, start)")
+                write!(
+                    f,
+                    "unknown key `{k}` (known: motion, turns, observation, ground, order, timing, modules, start)"
+                )
             }
             ScenarioProblem::BadValue(msg) => f.write_str(msg),
             ScenarioProblem::DuplicateKey(k) => write!(f, "key `{k}` given twice"),
@@ -181,6 +186,7 @@ impl Scenario {
                     "observation" => sc.observation = Some(value.parse().map_err(unknown)?),
                     "ground" => sc.ground = Some(value.parse().map_err(unknown)?),
                     "order" => sc.order = Some(value.parse().map_err(unknown)?),
+                    "timing" => sc.timing = Some(value.parse().map_err(unknown)?),
                     "turns" => {
                         let t: u32 = value
                             .parse()

@@ -40,6 +40,8 @@ pub struct Stepper {
     turn: u32,
     slot: usize,
     local: Vec<i32>,
+    /// The observations at the start of a `step_turn`, by id.
+    seen: Vec<Observation>,
 }
 
 impl Stepper {
@@ -56,6 +58,7 @@ impl Stepper {
             turn: turns,
             slot: 0,
             local: vec![0; n],
+            seen: Vec::with_capacity(n),
         }
     }
 
@@ -140,6 +143,11 @@ impl Stepper {
         }
     }
 
+    /// The actions physically possible for module `m` now.
+    pub fn legal_actions_of(&mut self, m: ModuleId) -> ActionSet {
+        self.world.legal_actions(m)
+    }
+
     /// The next actor tries `action`; returns what happened, or `None` if the
     /// episode is over. After a turn's last action, the next turn's order is
     /// drawn from `rng` (order `random`).
@@ -150,6 +158,14 @@ impl Stepper {
         let outcome = self.world.try_move(module, action);
         let event = ActionEvent { turn: self.turn, module, observation, action, outcome };
         self.local[module.index()] += outcome.to.x - outcome.from.x;
+        self.advance(rng);
+        Some(event)
+    }
+
+    /// Past one action: the next slot, and after a turn's last action the next
+    /// turn's order, drawn from `rng` (order `random`).
+    #[inline]
+    fn advance(&mut self, rng: &mut SimRng) {
         self.slot += 1;
         if self.slot == self.order.len() {
             self.slot = 0;
@@ -158,7 +174,39 @@ impl Stepper {
                 shuffle(&mut self.order, rng);
             }
         }
-        Some(event)
+    }
+
+    /// A whole turn under decision timing `turn-start` (SPEC v2 section 6):
+    /// `actions[m]` is module m's action, chosen from the observations at the
+    /// turn's start; they execute in this turn's order (a move that earlier
+    /// moves made impossible is not executed). `each` sees every action as it
+    /// happens; an event's observation is the module's at the turn's start.
+    /// Returns `false` (and does nothing) if the episode is over, the turn is
+    /// under way, or `actions` does not have one action per module. The world
+    /// randomness drawn is that of [`World::run_episode`] under `turn-start`.
+    pub fn step_turn(
+        &mut self,
+        actions: &[Action],
+        rng: &mut SimRng,
+        mut each: impl FnMut(&World, &ActionEvent),
+    ) -> bool {
+        let n = self.world.len();
+        if self.is_done() || self.slot != 0 || actions.len() != n {
+            return false;
+        }
+        self.seen.clear();
+        self.seen.extend((0..n as u32).map(|m| self.world.observe(ModuleId(m))));
+        for _ in 0..n {
+            let module = ModuleId(self.order[self.slot]);
+            let action = actions[module.index()];
+            let outcome = self.world.try_move(module, action);
+            let event =
+                ActionEvent { turn: self.turn, module, observation: self.seen[module.index()], action, outcome };
+            self.local[module.index()] += outcome.to.x - outcome.from.x;
+            self.advance(rng);
+            each(&self.world, &event);
+        }
+        true
     }
 
     /// The global reward so far, `X(now) − X(0)`.

@@ -59,9 +59,15 @@ pub fn header_line(world: &World) -> String {
     let mut s = String::new();
     let _ = write!(
         s,
-        "{{\"trace\":\"modlearn-episode\",\"version\":1,\"motion\":\"{}\",\"observation\":\"{}\",\"ground\":\"{}\",\"turns\":{},\"order\":\"{}\",\"obstacles\":",
+        "{{\"trace\":\"modlearn-episode\",\"version\":1,\"motion\":\"{}\",\"observation\":\"{}\",\"ground\":\"{}\",\"turns\":{},\"order\":\"{}\",",
         c.motion, c.observation, c.ground, c.turns, c.order
     );
+    // Only a non-default timing is written, so that sequential traces keep
+    // their SPEC v1 bytes.
+    if !c.timing.is_sequential() {
+        let _ = write!(s, "\"timing\":\"{}\",", c.timing);
+    }
+    s.push_str("\"obstacles\":");
     push_cells(&mut s, world.obstacles());
     s.push_str(",\"modules\":");
     push_cells(&mut s, world.positions());

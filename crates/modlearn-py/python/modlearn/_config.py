@@ -13,7 +13,7 @@ import os
 from typing import Any, Dict, Iterable, List, Tuple
 
 #: The world keys of ``modlearn run`` (and every other command).
-WORLD_KEYS = ("motion", "modules", "turns", "order", "observation", "ground", "scenario")
+WORLD_KEYS = ("motion", "modules", "turns", "order", "observation", "ground", "timing", "scenario")
 
 #: The learning keys of ``modlearn train``.
 LEARN_KEYS = (
@@ -38,7 +38,7 @@ LEARN_KEYS = (
     "share_params",
 )
 
-_STR_KEYS = {"motion", "order", "observation", "ground", "algo", "mask", "exploration", "preset", "normalize"}
+_STR_KEYS = {"motion", "order", "observation", "ground", "timing", "algo", "mask", "exploration", "preset", "normalize"}
 _UINT_KEYS = {
     "modules", "turns", "stage_budget", "block", "episodes", "threads", "seed",
     "alpha_decay", "tau_episodes", "share_reward",

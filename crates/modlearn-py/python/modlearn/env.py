@@ -1,4 +1,4 @@
-"""PettingZoo environments of the modlearn world (SPEC v1, sections 3-7).
+"""PettingZoo environments of the modlearn world (SPEC v2, sections 3-7).
 
 - :func:`aec_env` -- the AEC (turn-taking) API, which is the world's own
   semantics: one module acts at a time, observing just before it acts.
@@ -35,9 +35,21 @@ _METADATA = {"render_modes": ["ansi", "rgb_array"], "name": "modlearn_v0", "is_p
 class _Common:
     """What both environments share: the Rust episode, agents and spaces."""
 
+    #: The decision timing of this API (SPEC v2 section 6).
+    _timing = "sequential"
+
     def _setup(self, what: str, config: Dict[str, Any]) -> None:
         _config.check_keys(config, _KNOWN, what)
         config = dict(config)
+        timing = config.pop("timing", self._timing)
+        if _config.as_str("timing", timing) != self._timing:
+            raise ValueError(
+                f"{what} has decision timing {self._timing!r}, not {timing!r}: "
+                + ("use parallel_env for turn-start (all modules choose at the turn's start)"
+                   if self._timing == "sequential"
+                   else "use aec_env for sequential (each module observes just before it acts)")
+            )
+        config["timing"] = self._timing
         render_mode = config.pop("render_mode", None)
         if render_mode is not None:
             _config.choice("render_mode", render_mode, tuple(_METADATA["render_modes"]))
@@ -106,6 +118,11 @@ class _Common:
     def episode(self) -> Episode:
         """The Rust episode (positions, rewards so far, turn order...)."""
         return self._core
+
+    @property
+    def timing(self) -> str:
+        """The decision timing: ``"sequential"`` (AEC) or ``"turn-start"`` (Parallel)."""
+        return self._timing
 
 
 class ModlearnAECEnv(_Common, AECEnv):
@@ -216,6 +233,16 @@ class ModlearnParallelEnv(_Common, ParallelEnv):
     by default), and a move that has become impossible because of the moves
     before it is not executed. In the AEC environment each module observes
     just before it acts instead, seeing the moves made earlier in the turn.
+    This is decision timing ``turn-start`` (SPEC v2 section 6), which the CLI
+    and the Rust learners run with ``--timing turn-start``: under the same
+    seed and actions the episode (and its trace) is the CLI's.
+
+    :meth:`action_masks` gives every module's physically possible actions at
+    the turn's start, the observation time.
+
+    Environments pickle and deep-copy (the Rust episode is restored exactly,
+    by replaying its actions from the generator state at its start), so
+    SuperSuit's ``concat_vec_envs_v1`` works with any ``num_cpus``.
 
     One ``step`` is one turn; after ``T`` turns every module is truncated and
     ``agents`` becomes empty. Rewards (``reward="local"``): each module's own
@@ -225,6 +252,7 @@ class ModlearnParallelEnv(_Common, ParallelEnv):
     """
 
     metadata = _METADATA
+    _timing = "turn-start"
 
     def __init__(self, **config: Any) -> None:
         self._setup("parallel_env", config)
@@ -236,6 +264,13 @@ class ModlearnParallelEnv(_Common, ParallelEnv):
         self._core.reset(seed)
         self.agents = self.possible_agents[:]
         return self._observations(), {a: {} for a in self.agents}
+
+    def action_masks(self) -> Dict[str, np.ndarray]:
+        """Every live module's possible actions now (9 bools; NOP always): at
+        the turn's start, which is when the modules choose."""
+        if not self.agents:
+            return {}
+        return {a: np.array(m, dtype=bool) for a, m in zip(self._names, self._core.legal_actions_all())}
 
     def _observations(self) -> Dict[str, Any]:
         if self.observation_format == "index":

@@ -8,7 +8,9 @@
 //!   plain BFS, on configurations up to thousands of modules;
 //! - `determinism` and `trace`: same seed, same bytes; the SPEC section 11
 //!   format, byte for byte, and traces that replay on the reference model;
-//! - `scenario`: scenario parsing and its errors (file:line:column: reason).
+//! - `scenario`: scenario parsing and its errors (file:line:column: reason);
+//! - `turn_start`: decision timing `turn-start` (SPEC v2 section 6) against
+//!   the reference model, and `Stepper::step_turn` against the episode loop.
 
 mod determinism;
 mod differential;
@@ -17,3 +19,4 @@ mod scenario;
 mod snapshots;
 mod support;
 mod trace;
+mod turn_start;

@@ -57,7 +57,7 @@ fn cases(motion: MotionModel, obstacles: bool) -> impl Strategy<Value = Case> {
                 };
                 let obstacles = obstacles.into_iter().filter(|o| !shape.contains(o)).collect();
                 Case {
-                    config: WorldConfig { motion, order, observation, ground, turns },
+                    config: WorldConfig { motion, order, observation, ground, turns, ..WorldConfig::default() },
                     obstacles,
                     shape,
                     episodes,

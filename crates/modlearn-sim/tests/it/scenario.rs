@@ -133,7 +133,7 @@ fn unknown_key() {
         1,
         1,
         expect![
-            "maps/bad.txt:1:1: unknown key `speed` (known: motion, turns, observation, ground, order, modules, start)"
+            "maps/bad.txt:1:1: unknown key `speed` (known: motion, turns, observation, ground, order, timing, modules, start)"
         ],
     );
     assert_eq!(p, ScenarioProblem::UnknownKey("speed".into()));
@@ -142,7 +142,7 @@ fn unknown_key() {
         2,
         3,
         expect![
-            "maps/bad.txt:2:3: unknown key `speed` (known: motion, turns, observation, ground, order, modules, start)"
+            "maps/bad.txt:2:3: unknown key `speed` (known: motion, turns, observation, ground, order, timing, modules, start)"
         ],
     );
 }

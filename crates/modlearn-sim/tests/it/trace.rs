@@ -38,6 +38,7 @@ fn header_names_every_setting_by_its_spec_name() {
         ground: GroundMode::Hidden,
         order: ModuleOrder::PerEpisode,
         turns: 7,
+        ..WorldConfig::default()
     };
     let world = World::new(config, &[], &default_shape(2, Pos::new(-3, 0))).unwrap();
     assert_eq!(
@@ -134,7 +135,7 @@ fn traces_are_json_lines_that_replay_on_the_reference_model() {
             for (ground, observation) in
                 [(GroundMode::Solid, ObservationMode::Binary), (GroundMode::Hidden, ObservationMode::Ternary)]
             {
-                let config = WorldConfig { motion, order, ground, observation, turns: 30 };
+                let config = WorldConfig { motion, order, ground, observation, turns: 30, ..WorldConfig::default() };
                 let mut world = World::new(config, &obstacles, &default_shape(9, Pos::new(0, 0))).unwrap();
                 for seed in 0..3 {
                     replay(&trace_of(&mut world, seed), &config);

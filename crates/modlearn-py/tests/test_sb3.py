@@ -1,0 +1,76 @@
+"""Stable-Baselines3 through the adapter and through SuperSuit's standard
+recipe, with `PPO(seed=...)`: runs and is reproducible. Skipped, with the
+reason, where SB3 or torch is not installed (CI installs torch only from a
+CPU-only wheel)."""
+
+import numpy as np
+import pytest
+
+from modlearn.env import parallel_env
+
+torch = pytest.importorskip("torch", reason="torch is not installed (no CPU-only wheel here): SB3 tests skipped")
+sb3 = pytest.importorskip("stable_baselines3", reason="stable-baselines3 is not installed: SB3 tests skipped")
+
+from stable_baselines3 import PPO  # noqa: E402
+from stable_baselines3.common.vec_env import VecMonitor  # noqa: E402
+
+from modlearn.sb3 import ModuleVecEnv  # noqa: E402
+
+
+def params(model):
+    return np.concatenate([p.detach().numpy().ravel() for p in model.policy.parameters()])
+
+
+def ppo(env, seed):
+    torch.set_num_threads(1)
+    model = PPO("MlpPolicy", env, n_steps=8, batch_size=64, n_epochs=1, seed=seed, device="cpu")
+    model.learn(env.num_envs * 8 * 2)
+    return model
+
+
+def test_ppo_through_the_adapter_runs_and_is_reproducible():
+    make = lambda: VecMonitor(ModuleVecEnv(4, modules=4, turns=8, observation_format="digits", reward="team"))
+    a, b = ppo(make(), 3), ppo(make(), 3)
+    np.testing.assert_array_equal(params(a), params(b))
+    c = ppo(make(), 4)
+    assert not np.array_equal(params(a), params(c))
+    assert len(a.ep_info_buffer) > 0  # VecMonitor saw whole episodes
+
+
+def test_adapter_infos_and_seed():
+    env = ModuleVecEnv(2, modules=3, turns=2)
+    env.seed(5)
+    obs = env.reset()
+    again = ModuleVecEnv(2, modules=3, turns=2, seed=5).reset()
+    np.testing.assert_array_equal(obs, again)
+    env.step_async(np.full(6, 2))
+    env.step_wait()
+    env.step_async(np.full(6, 2))
+    obs, rew, dones, infos = env.step_wait()
+    assert dones.all() and infos[0]["TimeLimit.truncated"] is False
+    assert "terminal_observation" in infos[5]
+    assert env.get_attr("render_mode") == [None] * 6 and env.env_is_wrapped(object) == [False] * 6
+
+
+def supersuit_env(num_cpus):
+    ss = pytest.importorskip("supersuit")
+    env = ss.pettingzoo_env_to_vec_env_v1(parallel_env(modules=4, turns=8, reward="global"))
+    venv = ss.concat_vec_envs_v1(env, 2, num_cpus=num_cpus, base_class="stable_baselines3")
+    # The documented fix: SuperSuit's ConcatVecEnv has no seed(), which PPO(seed=...) calls.
+    venv.venv.seed = lambda seed=None: venv.venv.reset(seed=seed) and None
+    return venv
+
+
+@pytest.mark.parametrize("num_cpus", [0, 2])
+def test_the_supersuit_recipe_with_ppo_seed(num_cpus):
+    env = supersuit_env(num_cpus)
+    try:
+        a = ppo(env, 1)
+    finally:
+        env.close()
+    env = supersuit_env(num_cpus)
+    try:
+        b = ppo(env, 1)
+    finally:
+        env.close()
+    np.testing.assert_array_equal(params(a), params(b))

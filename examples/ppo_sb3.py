@@ -1,0 +1,182 @@
+#!/usr/bin/env python3
+"""Shared-parameter PPO (Stable-Baselines3) on modlearn, through the vector
+adapter `modlearn.sb3.ModuleVecEnv`: one SB3 environment slot per module, one
+policy for all, decision timing turn-start (the Parallel env's semantics), so
+that the numbers compare with `modlearn train --timing turn-start`.
+
+    pip install stable-baselines3            # pulls torch
+    python examples/ppo_sb3.py --episodes 30000 --seed 1 --out ppo-seed1.csv
+
+Each PPO iteration is one rollout of `--n-steps` turns in every world (with
+the default `--n-steps` = T every world runs exactly one episode per
+iteration), then `--epochs` passes of minibatch updates. After every
+iteration the script evaluates the greedy (deterministic) policy on
+`--eval-worlds` fresh worlds (not counted in the wall time) and writes a row
+of the curve CSV:
+
+    iteration, episodes, module_steps, wall_seconds, rollout_seconds,
+    mean_reward (the iteration's training episodes, sampled policy),
+    greedy_reward (mean R of the greedy policy), greedy_std
+
+A summary (settings, final rewards, rollout speed in module-steps per second
+of rollout collection) is printed and written next to the CSV as JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import sys
+import time
+from typing import Any, Dict, List, Optional
+
+import numpy as np
+
+
+def parse(argv: Optional[List[str]]) -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--worlds", type=int, default=1024, help="worlds stepped together (SB3 sees worlds x N slots) [1024]")
+    p.add_argument("--modules", type=int, default=9, help="N [9]")
+    p.add_argument("--turns", type=int, default=50, help="T [50]")
+    p.add_argument("--motion", default="free", help="free or sliding [free]")
+    p.add_argument("--reward", default="team", choices=["global", "team", "local"],
+                   help="global: R at the last turn; team: each turn's change of X (sums to R); local: own x change [team]")
+    p.add_argument("--obs", default="digits", choices=["digits", "index"],
+                   help="digits: 8 neighbour codes (one-hot 16 inputs); index: Discrete(256) (one-hot 256) [digits]")
+    p.add_argument("--episodes", type=int, default=30_000, help="training episodes (world episodes) [30000]")
+    p.add_argument("--n-steps", type=int, default=None, help="turns per rollout [T]")
+    p.add_argument("--batch-size", type=int, default=8192, help="minibatch size, in module-steps [8192]")
+    p.add_argument("--epochs", type=int, default=4, help="PPO epochs per rollout [4]")
+    p.add_argument("--lr", type=float, default=1e-3, help="Adam learning rate [1e-3]")
+    p.add_argument("--gamma", type=float, default=0.99, help="discount [0.99]")
+    p.add_argument("--gae-lambda", type=float, default=0.95, help="GAE lambda [0.95]")
+    p.add_argument("--ent-coef", type=float, default=0.0, help="entropy bonus [0]")
+    p.add_argument("--net", default="64,64", help="hidden layers of the policy and value nets [64,64]")
+    p.add_argument("--seed", type=int, default=1, help="seed of PPO and of the worlds (world i gets seed + i) [1]")
+    p.add_argument("--torch-threads", type=int, default=1, help="torch threads [1: one core]")
+    p.add_argument("--eval-worlds", type=int, default=256, help="worlds of the greedy evaluation after each iteration [256]")
+    p.add_argument("--out", default="ppo_curve.csv", help="curve CSV (the summary goes to the same name with .json)")
+    p.add_argument("--quiet", action="store_true", help="no line per iteration")
+    return p.parse_args(argv)
+
+
+def greedy_eval(model: Any, worlds: int, seed: int, world: Dict[str, Any], obs_format: str) -> tuple:
+    """Mean and std of R of the deterministic policy, one episode in each of `worlds` worlds."""
+    from modlearn.vector import ModuleSlots
+
+    slots = ModuleSlots(worlds, reward="global", observation_format=obs_format, seed=seed, **world)
+    obs = slots.reset()
+    for _ in range(slots.turns):
+        actions, _ = model.predict(obs, deterministic=True)
+        obs, _, dones, _ = slots.step(actions)
+    assert dones.all()
+    r = slots.episode_returns()
+    return float(r.mean()), float(r.std(ddof=1))
+
+
+def main(argv: Optional[List[str]] = None) -> Dict[str, Any]:
+    a = parse(argv)
+    try:
+        import torch
+        from stable_baselines3 import PPO
+        from stable_baselines3.common.callbacks import BaseCallback
+    except ImportError as e:
+        sys.exit(f"this example needs stable-baselines3 and torch ({e}): pip install stable-baselines3")
+    from modlearn.sb3 import ModuleVecEnv
+
+    torch.set_num_threads(a.torch_threads)
+    world = {"modules": a.modules, "turns": a.turns, "motion": a.motion}
+    env = ModuleVecEnv(a.worlds, reward=a.reward, observation_format=a.obs, seed=a.seed, **world)
+    n_steps = a.n_steps or a.turns
+    net = [int(x) for x in a.net.split(",") if x]
+
+    class RolloutTimer(BaseCallback):
+        """Wall time spent collecting rollouts (policy forward + environment)."""
+
+        def __init__(self) -> None:
+            super().__init__()
+            self.seconds = 0.0
+            self._t0 = 0.0
+
+        def _on_rollout_start(self) -> None:
+            self._t0 = time.perf_counter()
+
+        def _on_rollout_end(self) -> None:
+            self.seconds += time.perf_counter() - self._t0
+
+        def _on_step(self) -> bool:
+            return True
+
+    model = PPO(
+        "MlpPolicy",
+        env,
+        n_steps=n_steps,
+        batch_size=a.batch_size,
+        n_epochs=a.epochs,
+        learning_rate=a.lr,
+        gamma=a.gamma,
+        gae_lambda=a.gae_lambda,
+        ent_coef=a.ent_coef,
+        policy_kwargs={"net_arch": {"pi": net, "vf": net}},
+        seed=a.seed,
+        device="cpu",
+        verbose=0,
+    )
+    timer = RolloutTimer()
+    per_iter = n_steps * env.num_envs
+    iterations = max(1, -(-a.episodes * a.turns // (n_steps * a.worlds)))
+    rows = []
+    wall = 0.0
+    for it in range(1, iterations + 1):
+        t = time.perf_counter()
+        model.learn(per_iter, reset_num_timesteps=False, callback=timer, progress_bar=False)
+        wall += time.perf_counter() - t
+        episodes = int(env.slots.episode_counts().sum())
+        stoch = float(np.nanmean(env.episode_returns()))
+        g, gs = greedy_eval(model, a.eval_worlds, 10**9 + a.seed, world, a.obs)
+        rows.append({
+            "iteration": it,
+            "episodes": episodes,
+            "module_steps": it * per_iter,
+            "wall_seconds": round(wall, 3),
+            "rollout_seconds": round(timer.seconds, 3),
+            "mean_reward": round(stoch, 4),
+            "greedy_reward": round(g, 4),
+            "greedy_std": round(gs, 4),
+        })
+        if not a.quiet:
+            print(f"iter {it:4d}  episodes {episodes:7d}  wall {wall:7.1f} s  sampled R {stoch:6.2f}  greedy R {g:6.2f}", flush=True)
+    tmp = a.out + ".tmp"
+    with open(tmp, "w", newline="", encoding="utf-8") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    os.replace(tmp, a.out)
+    summary = {
+        "settings": {k: v for k, v in vars(a).items() if k not in ("out", "quiet")} | {"n_steps": n_steps, "timing": "turn-start"},
+        "iterations": iterations,
+        "episodes": rows[-1]["episodes"],
+        "module_steps": rows[-1]["module_steps"],
+        "wall_seconds": rows[-1]["wall_seconds"],
+        "rollout_seconds": rows[-1]["rollout_seconds"],
+        "rollout_module_steps_per_sec": rows[-1]["module_steps"] / max(timer.seconds, 1e-9),
+        "final_mean_reward": rows[-1]["mean_reward"],
+        "final_greedy_reward": rows[-1]["greedy_reward"],
+        "final_greedy_std": rows[-1]["greedy_std"],
+    }
+    path = os.path.splitext(a.out)[0] + ".json"
+    with open(path + ".tmp", "w", encoding="utf-8") as f:
+        json.dump(summary, f, indent=2)
+    os.replace(path + ".tmp", path)
+    print(
+        f"PPO seed {a.seed}: {summary['episodes']} episodes in {summary['wall_seconds']:.1f} s; greedy R "
+        f"{summary['final_greedy_reward']:.2f} ± {summary['final_greedy_std']:.2f}, sampled R {summary['final_mean_reward']:.2f}; "
+        f"rollouts at {summary['rollout_module_steps_per_sec']:,.0f} module-steps/s; curve in {a.out}"
+    )
+    return summary
+
+
+if __name__ == "__main__":
+    main()
