@@ -14,9 +14,13 @@ iteration the script evaluates the greedy (deterministic) policy on
 `--eval-worlds` fresh worlds (not counted in the wall time) and writes a row
 of the curve CSV:
 
-    iteration, episodes, module_steps, wall_seconds, rollout_seconds,
-    mean_reward (the iteration's training episodes, sampled policy),
-    greedy_reward (mean R of the greedy policy), greedy_std
+    iteration, episodes, module_steps, wall_seconds, cpu_seconds,
+    rollout_seconds, mean_reward (the iteration's training episodes, sampled
+    policy), greedy_reward (mean R of the greedy policy), greedy_std
+
+`cpu_seconds` is this process's CPU time over the same spans as
+`wall_seconds` (on a shared machine it is the fairer clock: torch runs on
+`--torch-threads` threads).
 
 A summary (settings, final rewards, rollout speed in module-steps per second
 of rollout collection) is printed and written next to the CSV as JSON.
@@ -128,11 +132,12 @@ def main(argv: Optional[List[str]] = None) -> Dict[str, Any]:
     per_iter = n_steps * env.num_envs
     iterations = max(1, -(-a.episodes * a.turns // (n_steps * a.worlds)))
     rows = []
-    wall = 0.0
+    wall = cpu = 0.0
     for it in range(1, iterations + 1):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         model.learn(per_iter, reset_num_timesteps=False, callback=timer, progress_bar=False)
         wall += time.perf_counter() - t
+        cpu += time.process_time() - c
         episodes = int(env.slots.episode_counts().sum())
         stoch = float(np.nanmean(env.episode_returns()))
         g, gs = greedy_eval(model, a.eval_worlds, 10**9 + a.seed, world, a.obs)
@@ -141,6 +146,7 @@ def main(argv: Optional[List[str]] = None) -> Dict[str, Any]:
             "episodes": episodes,
             "module_steps": it * per_iter,
             "wall_seconds": round(wall, 3),
+            "cpu_seconds": round(cpu, 3),
             "rollout_seconds": round(timer.seconds, 3),
             "mean_reward": round(stoch, 4),
             "greedy_reward": round(g, 4),
@@ -160,6 +166,7 @@ def main(argv: Optional[List[str]] = None) -> Dict[str, Any]:
         "episodes": rows[-1]["episodes"],
         "module_steps": rows[-1]["module_steps"],
         "wall_seconds": rows[-1]["wall_seconds"],
+        "cpu_seconds": rows[-1]["cpu_seconds"],
         "rollout_seconds": rows[-1]["rollout_seconds"],
         "rollout_module_steps_per_sec": rows[-1]["module_steps"] / max(timer.seconds, 1e-9),
         "final_mean_reward": rows[-1]["mean_reward"],

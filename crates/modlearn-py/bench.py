@@ -6,9 +6,13 @@
 2. VecEnv: module-actions per second, AEC mode (one action per world per call)
    and parallel mode (one turn per world per call) (target >= 5,000,000/s);
 3. modlearn.train against the CLI's `modlearn train` on the same config
-   (target: within 10%).
+   (target: within 10%);
+4. with --sb3 (needs stable-baselines3 and torch): module-steps per second of
+   SB3 PPO rollout collection (one torch thread), through the adapter
+   `modlearn.sb3.ModuleVecEnv` and through SuperSuit's standard recipe
+   (target for the adapter: >= 1,000,000/s).
 
-    python crates/modlearn-py/bench.py [--cli target/release/modlearn] [--quick]
+    python crates/modlearn-py/bench.py [--cli target/release/modlearn] [--quick] [--sb3]
 """
 
 from __future__ import annotations
@@ -83,13 +87,62 @@ def bench_train(cli: str | None, episodes: int) -> dict:
     return out
 
 
+def bench_sb3_rollouts(make_env, rollouts: int = 2, n_steps: int = 50, obs: str = "") -> float:
+    """Module-steps per second of PPO.collect_rollouts (policy forward, sampling,
+    environment, buffer), after one warm-up rollout."""
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import CallbackList
+
+    torch.set_num_threads(1)
+    env = make_env()
+    model = PPO("MlpPolicy", env, n_steps=n_steps, batch_size=n_steps * env.num_envs, n_epochs=1, device="cpu", seed=1)
+    model._setup_learn(10**12, None)
+    cb = CallbackList([])
+    cb.init_callback(model)
+    model.collect_rollouts(env, cb, model.rollout_buffer, n_steps)
+    t = time.perf_counter()
+    for _ in range(rollouts):
+        model.collect_rollouts(env, cb, model.rollout_buffer, n_steps)
+    return rollouts * n_steps * env.num_envs / (time.perf_counter() - t)
+
+
+def sb3_benches(quick: bool) -> None:
+    from modlearn.env import parallel_env
+    from modlearn.sb3 import ModuleVecEnv
+
+    for fmt in ("digits", "index"):
+        r = bench_sb3_rollouts(lambda: ModuleVecEnv(1024, observation_format=fmt, reward="team"), 1 if quick else 3)
+        print(f"SB3 PPO rollouts through modlearn.sb3.ModuleVecEnv (1,024 worlds, {fmt}): {r:,.0f} module-steps/s")
+    try:
+        import supersuit as ss
+    except ImportError:
+        print("SuperSuit is not installed: its rollout speed not measured")
+        return
+
+    def supersuit_env():
+        env = ss.pettingzoo_env_to_vec_env_v1(parallel_env(reward="global"))
+        venv = ss.concat_vec_envs_v1(env, 64, num_cpus=0, base_class="stable_baselines3")
+        venv.venv.seed = lambda seed=None: venv.venv.reset(seed=seed) and None
+        return venv
+
+    r = bench_sb3_rollouts(supersuit_env, 1)
+    print(f"SB3 PPO rollouts through SuperSuit (parallel_env, concat_vec_envs_v1 x 64, num_cpus=0): {r:,.0f} module-steps/s")
+
+
 def main() -> None:
     p = argparse.ArgumentParser()
     here = os.path.dirname(os.path.abspath(__file__))
     default_cli = os.path.join(here, "..", "..", "target", "release", "modlearn")
     p.add_argument("--cli", default=default_cli if os.path.exists(default_cli) else None)
     p.add_argument("--quick", action="store_true")
+    p.add_argument("--sb3", action="store_true", help="also SB3 PPO rollout speed (needs stable-baselines3, torch)")
+    p.add_argument("--only-sb3", action="store_true", help="only the SB3 figures")
     a = p.parse_args()
+    if a.sb3 or a.only_sb3:
+        sb3_benches(a.quick)
+        if a.only_sb3:
+            return
     q = a.quick
     aec = max(bench_aec(100_000 if q else 400_000) for _ in range(1 if q else 3))
     print(f"AEC env, last()/step(), random actions: {aec:,.0f} module-steps/s")

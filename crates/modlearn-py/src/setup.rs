@@ -6,8 +6,8 @@
 
 use modlearn_learn::{ShapeSpec, WorldSpec};
 use modlearn_sim::{
-    DEFAULT_TURNS, DecisionTiming, GroundMode, ModuleOrder, MotionModel, ObservationMode, Pos, Scenario, World, WorldConfig,
-    default_shape,
+    DEFAULT_TURNS, DecisionTiming, GroundMode, ModuleOrder, MotionModel, ObservationMode, Pos, Scenario, World,
+    WorldConfig, default_shape,
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;

@@ -120,7 +120,10 @@ ss = pytest.importorskip("supersuit", reason="SuperSuit is not installed (pip in
 
 def supersuit_run(num_cpus, turns=6, steps=14):
     env = ss.pettingzoo_env_to_vec_env_v1(parallel_env(modules=4, turns=turns, reward="global"))
-    venv = ss.concat_vec_envs_v1(env, 3, num_cpus=num_cpus, base_class="gymnasium")
+    # Two copies: with num_cpus=2 each worker holds one, and SuperSuit seeds
+    # worker w with seed + w, so copy i gets seed + i as without workers (with
+    # more copies than workers SuperSuit's seeds overlap; docs/python.md).
+    venv = ss.concat_vec_envs_v1(env, 2, num_cpus=num_cpus, base_class="gymnasium")
     try:
         obs, _ = venv.reset(seed=11)
         out = [np.asarray(obs).copy()]

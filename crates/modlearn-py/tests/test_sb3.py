@@ -3,10 +3,16 @@ recipe, with `PPO(seed=...)`: runs and is reproducible. Skipped, with the
 reason, where SB3 or torch is not installed (CI installs torch only from a
 CPU-only wheel)."""
 
+import csv
+import importlib.util
+import json
+
 import numpy as np
 import pytest
 
 from modlearn.env import parallel_env
+
+from conftest import REPO
 
 torch = pytest.importorskip("torch", reason="torch is not installed (no CPU-only wheel here): SB3 tests skipped")
 sb3 = pytest.importorskip("stable_baselines3", reason="stable-baselines3 is not installed: SB3 tests skipped")
@@ -74,3 +80,19 @@ def test_the_supersuit_recipe_with_ppo_seed(num_cpus):
     finally:
         env.close()
     np.testing.assert_array_equal(params(a), params(b))
+
+
+def test_the_ppo_example_writes_its_curve(tmp_path):
+    spec = importlib.util.spec_from_file_location("ppo_sb3", REPO / "examples" / "ppo_sb3.py")
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    out = tmp_path / "curve.csv"
+    args = ["--worlds", "4", "--modules", "4", "--turns", "8", "--episodes", "8", "--batch-size", "64",
+            "--eval-worlds", "4", "--out", str(out), "--quiet"]
+    summary = example.main(args)
+    rows = list(csv.DictReader(out.open()))
+    assert [int(r["episodes"]) for r in rows] == [4, 8]
+    assert float(rows[-1]["wall_seconds"]) >= float(rows[-1]["rollout_seconds"]) > 0
+    saved = json.loads((tmp_path / "curve.json").read_text())
+    assert saved["final_greedy_reward"] == summary["final_greedy_reward"] == float(rows[-1]["greedy_reward"])
+    assert saved["settings"]["timing"] == "turn-start"

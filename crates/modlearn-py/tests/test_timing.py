@@ -70,10 +70,10 @@ def test_a_policy_trained_with_turn_start_evaluates_in_python_as_in_the_cli(cli,
     p = json.loads(policy.read_text())
     assert p["trained_in"]["timing"] == "turn-start"
     # `modlearn eval` defaults to the policy's timing.
-    cli_eval = json.loads(cli("eval", "--policy", policy, "--greedy", "--episodes", 30, "--seed", 5, "--json"))
+    cli_eval = json.loads(cli("eval", "--policy", policy, "--greedy", "--modules", 6, "--episodes", 30, "--seed", 5, "--json"))
     assert cli_eval["timing"] == "turn-start"
     # So does modlearn.run.
-    py_run = modlearn.run(f"greedy:{policy}", episodes=30, seed=5)
+    py_run = modlearn.run(f"greedy:{policy}", modules=6, episodes=30, seed=5)
     assert py_run["timing"] == "turn-start" and py_run["mean_reward"] == cli_eval["mean_reward"]
     # And the Parallel environment driven by the greedy rules gives the same episodes.
     theta = np.array(p["tables"][0]["theta"])

@@ -6,6 +6,9 @@ puts them in Python:
 - :mod:`modlearn.env` -- PettingZoo environments: :func:`modlearn.env.aec_env`
   and :func:`modlearn.env.parallel_env`;
 - :class:`VecEnv` -- many worlds stepped per call, numpy arrays in and out;
+- :mod:`modlearn.vector` / :mod:`modlearn.sb3` -- a Gymnasium ``VectorEnv``
+  and a Stable-Baselines3 ``VecEnv`` of module slots (one per module, shared
+  policy) over ``VecEnv``; ``modlearn.sb3`` is the only module needing SB3/torch;
 - :func:`train` -- the Rust learners (``modlearn train``), GIL released,
   returning the same summary as ``summary.json``;
 - :func:`run` -- episodes of a controller (``modlearn run``).

@@ -22,9 +22,18 @@ class Episode:
         order: Optional[str] = None,
         observation: Optional[str] = None,
         ground: Optional[str] = None,
+        timing: Optional[str] = None,
         scenario: Optional[_Scenario] = None,
     ) -> None: ...
     def reset(self, seed: Optional[int] = None) -> None: ...
+    def state_json(self) -> str:
+        """The episode's state (settings, generator, actions) as JSON."""
+    @staticmethod
+    def from_state(state: str) -> "Episode":
+        """The episode of a state_json(), exactly as it was (also pickle's way)."""
+    def __deepcopy__(self, memo: object) -> "Episode": ...
+    def legal_actions_all(self) -> List[List[bool]]:
+        """Every module's 9 possible-action flags now, by id."""
     def current(self) -> int:
         """The next module to act, or -1 once the episode is over."""
     def observe(self, m: int) -> int: ...
@@ -68,6 +77,8 @@ class Episode:
     @property
     def ground(self) -> str: ...
     @property
+    def timing(self) -> str: ...
+    @property
     def order_mode(self) -> str: ...
     @property
     def observation_size(self) -> int: ...
@@ -87,6 +98,7 @@ class VecEnvCore:
         order: Optional[str] = None,
         observation: Optional[str] = None,
         ground: Optional[str] = None,
+        timing: Optional[str] = None,
         scenario: Optional[_Scenario] = None,
     ) -> None: ...
     def reset(self) -> object: ...
@@ -96,6 +108,10 @@ class VecEnvCore:
     def step_turn(
         self, actions: npt.NDArray[np.int64]
     ) -> Tuple[npt.NDArray[np.int64], npt.NDArray[np.float64], npt.NDArray[np.bool_]]: ...
+    def step_turn_final(
+        self, actions: npt.NDArray[np.int64]
+    ) -> Tuple[npt.NDArray[np.int64], npt.NDArray[np.float64], npt.NDArray[np.bool_], npt.NDArray[np.int64]]:
+        """As step_turn, plus the last observations of the worlds that ended."""
     def episode_returns(self) -> npt.NDArray[np.float64]: ...
     def episode_counts(self) -> npt.NDArray[np.uint64]: ...
     def positions(self, i: int) -> List[_Cell]: ...
@@ -108,6 +124,8 @@ class VecEnvCore:
     def observation_size(self) -> int: ...
     @property
     def turns(self) -> int: ...
+    @property
+    def timing(self) -> str: ...
 
 def train(
     *,
@@ -141,6 +159,7 @@ def train(
     order: Optional[str] = None,
     observation: Optional[str] = None,
     ground: Optional[str] = None,
+    timing: Optional[str] = None,
     scenario: Optional[_Scenario] = None,
 ) -> str:
     """summary.json's text."""
@@ -161,6 +180,7 @@ def run(
     order: Optional[str] = None,
     observation: Optional[str] = None,
     ground: Optional[str] = None,
+    timing: Optional[str] = None,
     scenario: Optional[_Scenario] = None,
 ) -> Tuple[str, Optional[str]]: ...
 def gait_table(name: str, motion: str = "free", observation: str = "binary") -> List[int]: ...
