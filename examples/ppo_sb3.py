@@ -57,6 +57,9 @@ def parse(argv: Optional[List[str]]) -> argparse.Namespace:
     p.add_argument("--gamma", type=float, default=0.99, help="discount [0.99]")
     p.add_argument("--gae-lambda", type=float, default=0.95, help="GAE lambda [0.95]")
     p.add_argument("--ent-coef", type=float, default=0.0, help="entropy bonus [0]")
+    p.add_argument("--policy", default="distinct", choices=["distinct", "mlp"],
+                   help="distinct: modlearn.sb3.DistinctObsPolicy (MlpPolicy's function, evaluated once per distinct "
+                   "observation); mlp: SB3's MlpPolicy [distinct]")
     p.add_argument("--net", default="64,64", help="hidden layers of the policy and value nets [64,64]")
     p.add_argument("--seed", type=int, default=1, help="seed of PPO and of the worlds (world i gets seed + i) [1]")
     p.add_argument("--torch-threads", type=int, default=1, help="torch threads [1: one core]")
@@ -88,7 +91,7 @@ def main(argv: Optional[List[str]] = None) -> Dict[str, Any]:
         from stable_baselines3.common.callbacks import BaseCallback
     except ImportError as e:
         sys.exit(f"this example needs stable-baselines3 and torch ({e}): pip install stable-baselines3")
-    from modlearn.sb3 import ModuleVecEnv
+    from modlearn.sb3 import DistinctObsPolicy, ModuleVecEnv
 
     torch.set_num_threads(a.torch_threads)
     world = {"modules": a.modules, "turns": a.turns, "motion": a.motion}
@@ -114,7 +117,7 @@ def main(argv: Optional[List[str]] = None) -> Dict[str, Any]:
             return True
 
     model = PPO(
-        "MlpPolicy",
+        DistinctObsPolicy if a.policy == "distinct" else "MlpPolicy",
         env,
         n_steps=n_steps,
         batch_size=a.batch_size,

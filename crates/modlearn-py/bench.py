@@ -87,33 +87,41 @@ def bench_train(cli: str | None, episodes: int) -> dict:
     return out
 
 
-def bench_sb3_rollouts(make_env, rollouts: int = 2, n_steps: int = 50, obs: str = "") -> float:
+def bench_sb3_rollouts(make_env, rollouts: int = 2, n_steps: int = 50, policy: object = "MlpPolicy") -> tuple:
     """Module-steps per second of PPO.collect_rollouts (policy forward, sampling,
-    environment, buffer), after one warm-up rollout."""
+    environment, buffer), after one warm-up rollout: per second of wall time
+    and per second of this process's CPU time (one torch thread; on a shared
+    machine the CPU figure is the one-core speed)."""
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import CallbackList
 
     torch.set_num_threads(1)
     env = make_env()
-    model = PPO("MlpPolicy", env, n_steps=n_steps, batch_size=n_steps * env.num_envs, n_epochs=1, device="cpu", seed=1)
+    model = PPO(policy, env, n_steps=n_steps, batch_size=n_steps * env.num_envs, n_epochs=1, device="cpu", seed=1)
     model._setup_learn(10**12, None)
     cb = CallbackList([])
     cb.init_callback(model)
     model.collect_rollouts(env, cb, model.rollout_buffer, n_steps)
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     for _ in range(rollouts):
         model.collect_rollouts(env, cb, model.rollout_buffer, n_steps)
-    return rollouts * n_steps * env.num_envs / (time.perf_counter() - t)
+    steps = rollouts * n_steps * env.num_envs
+    return steps / (time.perf_counter() - t), steps / (time.process_time() - c)
 
 
 def sb3_benches(quick: bool) -> None:
     from modlearn.env import parallel_env
-    from modlearn.sb3 import ModuleVecEnv
+    from modlearn.sb3 import DistinctObsPolicy, ModuleVecEnv
 
-    for fmt in ("digits", "index"):
-        r = bench_sb3_rollouts(lambda: ModuleVecEnv(1024, observation_format=fmt, reward="team"), 1 if quick else 3)
-        print(f"SB3 PPO rollouts through modlearn.sb3.ModuleVecEnv (1,024 worlds, {fmt}): {r:,.0f} module-steps/s")
+    for policy in ("MlpPolicy", DistinctObsPolicy):
+        name = getattr(policy, "__name__", policy)
+        for fmt in ("digits", "index"):
+            w, c = bench_sb3_rollouts(
+                lambda: ModuleVecEnv(1024, observation_format=fmt, reward="team"), 1 if quick else 3, policy=policy
+            )
+            print(f"SB3 PPO rollouts, {name}, modlearn.sb3.ModuleVecEnv (1,024 worlds, {fmt}): "
+                  f"{w:,.0f} module-steps/s wall, {c:,.0f} per CPU-second")
     try:
         import supersuit as ss
     except ImportError:
@@ -126,8 +134,9 @@ def sb3_benches(quick: bool) -> None:
         venv.venv.seed = lambda seed=None: venv.venv.reset(seed=seed) and None
         return venv
 
-    r = bench_sb3_rollouts(supersuit_env, 1)
-    print(f"SB3 PPO rollouts through SuperSuit (parallel_env, concat_vec_envs_v1 x 64, num_cpus=0): {r:,.0f} module-steps/s")
+    w, c = bench_sb3_rollouts(supersuit_env, 1)
+    print(f"SB3 PPO rollouts, MlpPolicy, SuperSuit (parallel_env, concat_vec_envs_v1 x 64, num_cpus=0): "
+          f"{w:,.0f} module-steps/s wall, {c:,.0f} per CPU-second")
 
 
 def main() -> None:

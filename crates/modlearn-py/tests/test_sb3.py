@@ -20,7 +20,7 @@ sb3 = pytest.importorskip("stable_baselines3", reason="stable-baselines3 is not 
 from stable_baselines3 import PPO  # noqa: E402
 from stable_baselines3.common.vec_env import VecMonitor  # noqa: E402
 
-from modlearn.sb3 import ModuleVecEnv  # noqa: E402
+from modlearn.sb3 import DistinctObsPolicy, ModuleVecEnv  # noqa: E402
 
 
 def params(model):
@@ -96,3 +96,46 @@ def test_the_ppo_example_writes_its_curve(tmp_path):
     saved = json.loads((tmp_path / "curve.json").read_text())
     assert saved["final_greedy_reward"] == summary["final_greedy_reward"] == float(rows[-1]["greedy_reward"])
     assert saved["settings"]["timing"] == "turn-start"
+
+
+@pytest.mark.parametrize("fmt", ["digits", "index"])
+def test_distinct_obs_policy_is_mlp_policy(fmt):
+    torch.set_num_threads(1)
+    env = ModuleVecEnv(32, observation_format=fmt, modules=6)
+    a = PPO("MlpPolicy", env, n_steps=4, batch_size=64, seed=1, device="cpu")
+    b = PPO(DistinctObsPolicy, env, n_steps=4, batch_size=64, seed=2, device="cpu")
+    b.policy.load_state_dict(a.policy.state_dict())
+    with torch.no_grad():  # a policy far from uniform
+        for p in a.policy.action_net.parameters():
+            p.normal_(0, 1.5)
+    b.policy.load_state_dict(a.policy.state_dict())
+    obs = torch.as_tensor(env.reset())
+    acts = torch.randint(0, 9, (obs.shape[0],))
+    out_a = a.policy.evaluate_actions(obs, acts)
+    out_b = b.policy.evaluate_actions(obs, acts)
+    for x, y in zip(out_a, out_b):
+        torch.testing.assert_close(x, y, rtol=1e-5, atol=1e-5)
+    sum(o.sum() for o in out_a).backward()
+    sum(o.sum() for o in out_b).backward()
+    for p, q in zip(a.policy.parameters(), b.policy.parameters()):
+        torch.testing.assert_close(p.grad, q.grad, rtol=1e-4, atol=1e-3)
+    torch.testing.assert_close(a.policy.predict_values(obs), b.policy.predict_values(obs), rtol=1e-5, atol=1e-5)
+    # Greedy actions are the argmax; sampled ones follow the probabilities.
+    np.testing.assert_array_equal(a.predict(obs.numpy(), deterministic=True)[0], b.predict(obs.numpy(), deterministic=True)[0])
+    one = obs[:1].repeat(100_000, *([1] * (obs.dim() - 1)))
+    probs = a.policy.get_distribution(obs[:1]).distribution.probs[0].detach().numpy()
+    acts, _, logp = b.policy.forward(one)
+    freq = np.bincount(acts.numpy().reshape(-1), minlength=9) / len(one)
+    assert np.abs(freq - probs).max() < 0.006, (freq, probs)
+    np.testing.assert_allclose(logp[:9].detach().numpy(), np.log(probs[acts[:9].numpy()]), rtol=1e-5)
+
+
+def test_ppo_with_distinct_obs_policy_is_reproducible():
+    make = lambda: ModuleVecEnv(4, modules=4, turns=8)
+    runs = []
+    for _ in range(2):
+        torch.set_num_threads(1)
+        m = PPO(DistinctObsPolicy, make(), n_steps=8, batch_size=64, n_epochs=2, seed=7, device="cpu")
+        m.learn(4 * 4 * 8 * 2)
+        runs.append(params(m))
+    np.testing.assert_array_equal(*runs)

@@ -27,6 +27,9 @@ from typing import Any, List, Optional, Sequence
 import numpy as np
 
 try:
+    import torch as th
+    from gymnasium import spaces
+    from stable_baselines3.common.policies import ActorCriticPolicy
     from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 except ImportError as e:  # pragma: no cover - exercised only without SB3
     raise ImportError(
@@ -35,7 +38,7 @@ except ImportError as e:  # pragma: no cover - exercised only without SB3
 
 from .vector import ModuleSlots
 
-__all__ = ["ModuleVecEnv"]
+__all__ = ["ModuleVecEnv", "DistinctObsPolicy"]
 
 
 class ModuleVecEnv(VecEnv):
@@ -119,3 +122,82 @@ class ModuleVecEnv(VecEnv):
     def episode_returns(self) -> np.ndarray:
         """Each world's last finished episode's ``R`` (NaN before one)."""
         return self.slots.episode_returns()
+
+
+class DistinctObsPolicy(ActorCriticPolicy):
+    """SB3's ``MlpPolicy`` (same networks, same parameters, same function),
+    evaluated once per *distinct* observation of a batch.
+
+    A module sees one of 256 (binary) or 6,561 (ternary) observations, so a
+    batch of thousands of slots holds a few hundred distinct ones: the policy
+    and value networks run on those rows only and the results are gathered
+    back per slot (gradients flow through the gather, so training computes the
+    same loss and gradients, up to floating-point summation order). Sampling
+    in rollouts draws each slot's action by inverse CDF from the gathered
+    probabilities with torch's generator (seeded by ``PPO(seed=...)``),
+    instead of ``torch.multinomial``. For ``Discrete`` and ``MultiDiscrete``
+    observations and a ``Discrete`` action space (modlearn's); use it as
+    ``PPO(DistinctObsPolicy, env, ...)``.
+    """
+
+    def __init__(self, observation_space: spaces.Space, action_space: spaces.Space, *args: Any, **kwargs: Any) -> None:
+        if not isinstance(action_space, spaces.Discrete):
+            raise TypeError("DistinctObsPolicy needs a Discrete action space")
+        if isinstance(observation_space, spaces.Discrete):
+            radix = None
+        elif isinstance(observation_space, spaces.MultiDiscrete) and observation_space.nvec.ndim == 1:
+            nvec = observation_space.nvec.astype(np.int64)
+            radix = np.concatenate([[1], np.cumprod(nvec[:-1])])
+        else:
+            raise TypeError("DistinctObsPolicy needs a Discrete or a 1-D MultiDiscrete observation space")
+        super().__init__(observation_space, action_space, *args, **kwargs)
+        self._radix = None if radix is None else th.as_tensor(radix, dtype=th.long)
+
+    def _distinct(self, obs: th.Tensor):
+        """The distinct observations of a batch and each row's index among them."""
+        n = obs.shape[0]
+        flat = obs.reshape(n, -1).long()
+        keys = flat[:, 0] if self._radix is None else (flat * self._radix.to(flat.device)).sum(1)
+        uniq, inverse = th.unique(keys, return_inverse=True)
+        first = th.empty(uniq.shape[0], dtype=th.long, device=obs.device)
+        first.scatter_(0, inverse, th.arange(n, device=obs.device))
+        return obs[first], inverse
+
+    def _heads(self, obs: th.Tensor, actor: bool = True, critic: bool = True):
+        rows, inverse = self._distinct(obs)
+        features = self.extract_features(rows)
+        if self.share_features_extractor:
+            latent_pi, latent_vf = self.mlp_extractor(features)
+        else:
+            pi_features, vf_features = features
+            latent_pi = self.mlp_extractor.forward_actor(pi_features) if actor else None
+            latent_vf = self.mlp_extractor.forward_critic(vf_features) if critic else None
+        logits = self.action_net(latent_pi) if actor else None
+        values = self.value_net(latent_vf) if critic else None
+        return logits, values, inverse
+
+    def forward(self, obs: th.Tensor, deterministic: bool = False):
+        logits, values, inverse = self._heads(obs)
+        log_p = th.log_softmax(logits, dim=1)
+        if deterministic:
+            actions = th.argmax(log_p, dim=1)[inverse]
+        else:
+            cdf = th.cumsum(log_p.exp(), dim=1)[inverse]
+            u = th.rand((inverse.shape[0], 1), device=cdf.device) * cdf[:, -1:]
+            actions = (cdf <= u).sum(dim=1).clamp_(max=cdf.shape[1] - 1)
+        log_prob = log_p[inverse, actions]
+        return actions.reshape((-1, *self.action_space.shape)), values[inverse], log_prob
+
+    def evaluate_actions(self, obs: th.Tensor, actions: th.Tensor):
+        logits, values, inverse = self._heads(obs)
+        log_p = th.log_softmax(logits, dim=1)
+        entropy = -(log_p.exp() * log_p).sum(dim=1)
+        return values[inverse], log_p[inverse, actions.long().reshape(-1)], entropy[inverse]
+
+    def get_distribution(self, obs: th.Tensor):
+        logits, _, inverse = self._heads(obs, critic=False)
+        return self.action_dist.proba_distribution(action_logits=logits[inverse])
+
+    def predict_values(self, obs: th.Tensor) -> th.Tensor:
+        _, values, inverse = self._heads(obs, actor=False)
+        return values[inverse]
