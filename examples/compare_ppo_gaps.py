@@ -30,6 +30,8 @@ def main() -> None:
     p = argparse.ArgumentParser()
     p.add_argument("--ppo", nargs="+", required=True, help="curve CSVs of examples/ppo_sb3.py (JSON beside each)")
     p.add_argument("--gaps", required=True, help="a `modlearn train` output folder")
+    p.add_argument("--milestones", type=lambda v: [int(x) for x in v.split(",")],
+                   default=[1000, 2000, 5000, 10000, 20000, 30000, 50000, 100000], help="episode counts of the curve table")
     a = p.parse_args()
     ppo = []
     for path in a.ppo:
@@ -61,6 +63,28 @@ def main() -> None:
           f" final training mean {ms(finals)}, wall {ms(walls)} s per seed")
     print(f"PPO's final sampled reward (mean over seeds) {target:.2f}: reached by {len(reach_eps)}/{len(summary['runs'])} GAPS seeds"
           + (f" after {ms([float(e) for e in reach_eps])} episodes, {ms(reach_s)} s" if reach_eps else ""))
+    print("\nReward against episodes (PPO: mean over seeds of the sampled training reward and of the greedy"
+          " evaluation; GAPS: mean over seeds of the block of 100 training episodes ending there):\n")
+    print("| episodes | PPO sampled R | PPO greedy R | PPO wall s (CPU s) | GAPS R | GAPS wall s |")
+    print("|---|---|---|---|---|---|")
+    gaps_curves = {run["seed"]: list(csv.DictReader(open(os.path.join(a.gaps, "curves", f"seed-{run['seed']}.csv"))))
+                   for run in summary["runs"]}
+    last_ppo = min(int(r[-1]["episodes"]) for r, _ in ppo)
+    for e in [m for m in a.milestones if m <= max(last_ppo, summary["episodes"])]:
+        cells = []
+        at = [next((row for row in r if int(row["episodes"]) >= e), None) for r, _ in ppo]
+        if all(x is not None for x in at):
+            cells += [ms([float(x["mean_reward"]) for x in at]), ms([float(x["greedy_reward"]) for x in at]),
+                      f"{st.mean(float(x['wall_seconds']) for x in at):.0f} ({st.mean(float(x['cpu_seconds']) for x in at):.0f})"]
+        else:
+            cells += ["", "", ""]
+        g = [next((float(row["mean"]) for row in c if int(row["episode"]) >= e), None) for c in gaps_curves.values()]
+        if all(x is not None for x in g) and e <= summary["episodes"]:
+            gw = st.mean(run["wall_seconds"] * e / run["episodes"] for run in summary["runs"])
+            cells += [ms(g), f"{gw:.2f}"]
+        else:
+            cells += ["", ""]
+        print(f"| {e:,} | " + " | ".join(cells) + " |")
     ppo_wall = st.mean(s["wall_seconds"] for _, s in ppo)
     ppo_cpu = st.mean(s["cpu_seconds"] for _, s in ppo)
     if reach_s:
