@@ -5,7 +5,12 @@ policy for all, decision timing turn-start (the Parallel env's semantics), so
 that the numbers compare with `modlearn train --timing turn-start`.
 
     pip install stable-baselines3            # pulls torch
-    python examples/ppo_sb3.py --episodes 30000 --seed 1 --out ppo-seed1.csv
+    python examples/ppo_sb3.py --episodes 30720 --seed 1 --out ppo-seed1.csv
+
+The defaults are the settings of the comparison in docs/python.md (chosen
+by two short runs against a first try with 1,024 worlds, 4 epochs of
+8,192-step minibatches, lr 1e-3 and the "team" reward, whose sampled reward
+after 10,240 episodes was 15.7 against 27.9 here; one seed each).
 
 Each PPO iteration is one rollout of `--n-steps` turns in every world (with
 the default `--n-steps` = T every world runs exactly one episode per
@@ -41,19 +46,20 @@ import numpy as np
 
 def parse(argv: Optional[List[str]]) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--worlds", type=int, default=1024, help="worlds stepped together (SB3 sees worlds x N slots) [1024]")
+    p.add_argument("--worlds", type=int, default=256, help="worlds stepped together (SB3 sees worlds x N slots) [256]")
     p.add_argument("--modules", type=int, default=9, help="N [9]")
     p.add_argument("--turns", type=int, default=50, help="T [50]")
     p.add_argument("--motion", default="free", help="free or sliding [free]")
-    p.add_argument("--reward", default="team", choices=["global", "team", "local"],
-                   help="global: R at the last turn; team: each turn's change of X (sums to R); local: own x change [team]")
+    p.add_argument("--reward", default="global", choices=["global", "team", "local"],
+                   help="global: R at the last turn (GAPS's signal); team: each turn's change of X (sums to R); "
+                   "local: own x change [global]")
     p.add_argument("--obs", default="digits", choices=["digits", "index"],
                    help="digits: 8 neighbour codes (one-hot 16 inputs); index: Discrete(256) (one-hot 256) [digits]")
-    p.add_argument("--episodes", type=int, default=30_000, help="training episodes (world episodes) [30000]")
+    p.add_argument("--episodes", type=int, default=30_720, help="training episodes (world episodes) [30720]")
     p.add_argument("--n-steps", type=int, default=None, help="turns per rollout [T]")
-    p.add_argument("--batch-size", type=int, default=8192, help="minibatch size, in module-steps [8192]")
-    p.add_argument("--epochs", type=int, default=4, help="PPO epochs per rollout [4]")
-    p.add_argument("--lr", type=float, default=1e-3, help="Adam learning rate [1e-3]")
+    p.add_argument("--batch-size", type=int, default=2048, help="minibatch size, in module-steps [2048]")
+    p.add_argument("--epochs", type=int, default=10, help="PPO epochs per rollout [10]")
+    p.add_argument("--lr", type=float, default=3e-4, help="Adam learning rate [3e-4]")
     p.add_argument("--gamma", type=float, default=0.99, help="discount [0.99]")
     p.add_argument("--gae-lambda", type=float, default=0.95, help="GAE lambda [0.95]")
     p.add_argument("--ent-coef", type=float, default=0.0, help="entropy bonus [0]")
