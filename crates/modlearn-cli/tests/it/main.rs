@@ -85,11 +85,14 @@ fn bench_json_rows() {
     let out = ok(&["bench", "--modules", "9,100", "--actions", "20000", "--repeats", "1", "--json"]);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let rows = v.as_array().unwrap();
-    assert_eq!(rows.len(), 4);
+    // Two models × two decisions (plain, masked) × two sizes.
+    assert_eq!(rows.len(), 8);
     for r in rows {
         assert!(r["actions_per_sec"].as_f64().unwrap() > 0.0);
         assert!(r["motion"].is_string() && r["modules"].is_u64());
+        assert!(r["mask"] == "none" || r["mask"] == "illegal", "{r}");
     }
+    assert_eq!(rows.iter().filter(|r| r["mask"] == "illegal").count(), 4);
 }
 
 #[test]

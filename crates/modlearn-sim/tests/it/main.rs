@@ -10,7 +10,9 @@
 //!   per-direction check of `reference`, over thousands of random states;
 //! - `determinism` and `trace`: same seed, same bytes; the SPEC section 11
 //!   format, byte for byte, and traces that replay on the reference model;
-//! - `scenario`: scenario parsing and its errors (file:line:column: reason).
+//! - `scenario`: scenario parsing and its errors (file:line:column: reason);
+//! - `turn_start`: decision timing `turn-start` (SPEC v2 section 6) against
+//!   the reference model, and `Stepper::step_turn` against the episode loop.
 
 mod determinism;
 mod differential;
@@ -20,3 +22,4 @@ mod scenario;
 mod snapshots;
 mod support;
 mod trace;
+mod turn_start;
