@@ -82,6 +82,20 @@ pub struct TrainArgs {
     /// Q-learning: exploration rule, epsilon-greedy or boltzmann (at --tau) [default: epsilon-greedy]
     #[arg(long)]
     pub exploration: Option<Exploration>,
+    /// Which reward each visit is credited with: episode (the paper's: the
+    /// episode's reward) or to-go (the progress made after the visit, less the
+    /// baseline's share still to come) [default: episode]
+    #[arg(long)]
+    pub credit: Option<modlearn_learn::Credit>,
+    /// Where θ starts: zero (the paper's), hand-fast or hand-shape (those
+    /// rules at --init-strength), or policy:FILE (a saved policy's tables;
+    /// a one-table policy starts every module of dgaps/qlearn) [default: zero]
+    #[arg(long, value_name = "INIT")]
+    pub init: Option<modlearn_learn::Init>,
+    /// The strength s of a rule start: θ[o][rule(o)] = s, every other entry 0
+    /// [default: 4]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub init_strength: Option<f64>,
     /// IGAPS: robot sizes, strictly increasing, ending at --modules [default: 2,3,...,N]
     #[arg(long, value_delimiter = ',')]
     pub schedule: Option<Vec<usize>>,
@@ -272,6 +286,9 @@ impl TrainArgs {
             ("--gamma", self.gamma.is_some()),
             ("--q-alpha", self.q_alpha.is_some()),
             ("--exploration", self.exploration.is_some()),
+            ("--credit", self.credit.is_some()),
+            ("--init", self.init.is_some()),
+            ("--init-strength", self.init_strength.is_some()),
             ("--schedule", self.schedule.is_some()),
             ("--stage-budget", self.stage_budget.is_some()),
             ("--block", self.block.is_some()),
@@ -340,8 +357,25 @@ impl TrainArgs {
             schedule: self.schedule.clone(),
             stage_budget: self.stage_budget,
             block: self.block,
+            credit: self.credit,
+            init: None,
+            init_strength: self.init_strength,
         }
         .apply(&mut file.learn);
+        // A policy named in a config file is relative to that file's folder;
+        // config.toml records it absolute, so that it trains again anywhere.
+        if let Some(init) = &self.init {
+            file.learn.init = init.clone();
+        } else if let (modlearn_learn::Init::Policy(p), Some(cfg)) = (&file.learn.init, &self.config)
+            && Path::new(p).is_relative()
+        {
+            file.learn.init =
+                modlearn_learn::Init::Policy(cfg.parent().unwrap_or(Path::new("")).join(p).display().to_string());
+        }
+        if let modlearn_learn::Init::Policy(p) = &file.learn.init {
+            let abs = std::fs::canonicalize(p).with_context(|| format!("init = policy:{p}: cannot find the policy"))?;
+            file.learn.init = modlearn_learn::Init::Policy(abs.display().to_string());
+        }
         let l = &mut file.learn;
         let r = &mut file.run;
         if let Some(v) = self.episodes {
@@ -483,8 +517,19 @@ fn checkpoint_path(dir: &Path, seed: u64) -> PathBuf {
     dir.join("checkpoints").join(format!("seed-{seed}.json"))
 }
 
+/// The saved policy a run starts from (`init = policy:FILE`), checked
+/// against the run's learner and world.
+pub fn start_policy(cfg: &ResolvedTrain) -> Result<Option<modlearn_learn::PolicyFile>> {
+    let modlearn_learn::Init::Policy(path) = &cfg.learn.init else { return Ok(None) };
+    let policy = crate::policy::load_policy(Path::new(path))?;
+    modlearn_learn::start_from_policy(&policy, cfg.learn.algo, cfg.spec.modules(), cfg.spec.config.observation)
+        .with_context(|| format!("init = policy:{path}"))?;
+    Ok(Some(policy))
+}
+
 fn run_seed(
     cfg: &ResolvedTrain,
+    start: Option<&modlearn_learn::PolicyFile>,
     dir: Option<&Path>,
     seed: u64,
     bar: &ProgressBar,
@@ -499,7 +544,7 @@ fn run_seed(
             .with_context(|| format!("cannot resume from {}", path.display()))?;
         (t, ck.wall_seconds)
     } else {
-        (Trainer::new(&cfg.spec, &cfg.learn, seed)?, 0.0)
+        (Trainer::new_from_policy(&cfg.spec, &cfg.learn, seed, start)?, 0.0)
     };
     bar.inc(trainer.episodes_done());
     let total = cfg.run.episodes;
@@ -586,6 +631,8 @@ pub fn main(args: TrainArgs) -> Result<()> {
                     dir.display()
                 );
             }
+            // A start policy that does not fit is refused before anything is written.
+            start_policy(&cfg)?;
             write_atomic(&dir.join("config.toml"), toml::to_string(&cfg)?.as_bytes())?;
             (cfg, dir)
         }
@@ -632,9 +679,11 @@ pub fn train_seeds(
     bar: ProgressBar,
     stop_after: Option<u64>,
 ) -> Result<Option<Vec<SeedRun>>> {
+    let start = start_policy(cfg)?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(cfg.run.threads).build()?;
-    let outcomes: Vec<Result<SeedOutcome>> =
-        pool.install(|| cfg.run.seeds.par_iter().map(|&seed| run_seed(cfg, dir, seed, &bar, stop_after)).collect());
+    let outcomes: Vec<Result<SeedOutcome>> = pool.install(|| {
+        cfg.run.seeds.par_iter().map(|&seed| run_seed(cfg, start.as_ref(), dir, seed, &bar, stop_after)).collect()
+    });
     bar.finish_and_clear();
     let mut runs = Vec::new();
     for o in outcomes {

@@ -5,10 +5,12 @@ use modlearn_sim::{Pos, World, WorldConfig, default_shape};
 use serde::{Deserialize, Serialize};
 
 use crate::convergence::ConvergenceParams;
+use crate::counts::Credit;
 use crate::error::LearnError;
 use crate::gaps::{Comm, GapsOptions, Normalize};
 use crate::policy::Mask;
 use crate::qlearn::QParams;
+use crate::warm_start::{DEFAULT_INIT_STRENGTH, Init};
 
 /// The start shape of a [`WorldSpec`].
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -228,6 +230,12 @@ pub struct LearnConfig {
     pub share_reward: u32,
     /// DGAPS: neighbour parameter mixing `μ ∈ [0, 1]` after the update (0 = off).
     pub share_params: f64,
+    /// Which reward each visit is credited with (`episode` = the paper's).
+    pub credit: Credit,
+    /// Where `θ` starts (SPEC section 8, warm start; `zero` = the paper's).
+    pub init: Init,
+    /// The strength `s` of a rule-table start (`init = hand-fast | hand-shape`).
+    pub init_strength: f64,
 }
 
 /// A named set of ingredients (`modlearn train --preset NAME`).
@@ -287,6 +295,9 @@ impl Default for LearnConfig {
             normalize: Normalize::None,
             share_reward: 0,
             share_params: 0.0,
+            credit: Credit::Episode,
+            init: Init::Zero,
+            init_strength: DEFAULT_INIT_STRENGTH,
         }
     }
 }
@@ -343,6 +354,7 @@ impl LearnConfig {
             tau_start: self.tau_start,
             tau_episodes: self.tau_episodes,
             normalize: self.normalize,
+            credit: self.credit,
         }
     }
 
@@ -366,6 +378,9 @@ impl LearnConfig {
         positive("tau", self.tau)?;
         in_unit("baseline", self.baseline, false)?;
         in_unit("share_params", self.share_params, false)?;
+        if matches!(self.init, Init::HandFast | Init::HandShape) {
+            positive("init_strength", self.init_strength)?;
+        }
         if self.tau_start != 0.0 {
             positive("tau_start", self.tau_start)?;
             if self.tau_episodes == 0 {
@@ -450,6 +465,12 @@ pub struct LearnOverrides {
     pub stage_budget: Option<u64>,
     /// `convergence.block`.
     pub block: Option<usize>,
+    /// `credit`.
+    pub credit: Option<Credit>,
+    /// `init`.
+    pub init: Option<Init>,
+    /// `init_strength`.
+    pub init_strength: Option<f64>,
 }
 
 impl LearnOverrides {
@@ -480,5 +501,8 @@ impl LearnOverrides {
         }
         set(&mut config.stage_budget, &self.stage_budget);
         set(&mut config.convergence.block, &self.block);
+        set(&mut config.credit, &self.credit);
+        set(&mut config.init, &self.init);
+        set(&mut config.init_strength, &self.init_strength);
     }
 }

@@ -3,6 +3,7 @@
 use modlearn_sim::{Action, Controller, Decision, EpisodeOutcome, MotionModel, NUM_ACTIONS, Pos, SimRng, World};
 use serde::{Deserialize, Serialize};
 
+use crate::counts::{Credit, EpisodeCounts, Step, choose};
 use crate::error::LearnError;
 use crate::policy::{BoltzmannTable, Mask};
 
@@ -79,6 +80,8 @@ pub struct GapsOptions {
     pub tau_episodes: u64,
     /// Step normalisation by visits.
     pub normalize: Normalize,
+    /// Which reward each visit is credited with.
+    pub credit: Credit,
 }
 
 impl GapsOptions {
@@ -134,6 +137,13 @@ impl LearnerState {
     /// The step `α_t · (R − b)` of the episode just run; then advances the
     /// clock and takes `reward` into the baseline.
     pub fn step(&mut self, options: &GapsOptions, alpha: f64, reward: f64) -> f64 {
+        let s = self.take_episode(options, alpha, reward);
+        s.alpha * s.advantage
+    }
+
+    /// The step of the episode just run (`α_t`, `R − b`, `R`); then advances
+    /// the clock and takes `reward` into the baseline.
+    pub(crate) fn take_episode(&mut self, options: &GapsOptions, alpha: f64, reward: f64) -> Step {
         let a = options.alpha_at(alpha, self.episodes);
         let advantage = if options.baseline > 0.0 {
             let adv = reward - self.baseline.mean;
@@ -143,125 +153,42 @@ impl LearnerState {
             reward
         };
         self.episodes += 1;
-        a * advantage
+        Step { alpha: a, advantage, reward }
+    }
+
+    /// The baseline credited to an episode about to run (0 when off).
+    fn baseline_now(&self, options: &GapsOptions) -> f64 {
+        if options.baseline > 0.0 { self.baseline.mean } else { 0.0 }
     }
 }
 
-/// One episode's experience of one learner: `N[o]`, `C[o][a]` and, with
-/// masking, `Σ_t π_t(a|o)`; plus the list of visited observations, so that
-/// the update touches only those rows (no sweep of the whole table).
-#[derive(Clone, Debug)]
-pub(crate) struct EpisodeCounts {
-    n: Vec<u32>,
-    c: Vec<[u32; NUM_ACTIONS]>,
-    expected: Vec<[f64; NUM_ACTIONS]>,
-    visited: Vec<u32>,
+/// Where an episode stands, for `credit = to-go`: a visit's `Y_t` is the
+/// progress so far plus the share of the baseline still to come.
+#[derive(Clone, Copy, Debug, Default)]
+struct Progress {
+    /// `Σ x` (GAPS) or the module's `x` (DGAPS) at the episode's start.
+    start: i64,
+    /// Divides `Σ x` into the centre of mass (`N`; 1 for one module).
+    per: f64,
+    /// The baseline of this episode.
+    baseline: f64,
+    /// Decisions so far this episode, and in all.
+    decisions: u64,
+    total: f64,
 }
 
-impl EpisodeCounts {
-    pub(crate) fn new(obs_size: usize, mask: Mask) -> EpisodeCounts {
-        let expected = match mask {
-            Mask::None => Vec::new(),
-            Mask::Illegal => vec![[0.0; NUM_ACTIONS]; obs_size],
-        };
-        EpisodeCounts { n: vec![0; obs_size], c: vec![[0; NUM_ACTIONS]; obs_size], expected, visited: Vec::new() }
+impl Progress {
+    fn begin(start: i64, per: f64, baseline: f64, total: u64) -> Progress {
+        Progress { start, per, baseline, decisions: 0, total: total as f64 }
     }
 
+    /// `Y_t` of the next decision, whose own `x` (or `Σ x`) is `now`.
     #[inline]
-    pub(crate) fn record(&mut self, o: usize, a: Action) {
-        if self.n[o] == 0 {
-            self.visited.push(o as u32);
-        }
-        self.n[o] += 1;
-        self.c[o][a.index()] += 1;
+    fn next(&mut self, now: i64) -> f64 {
+        let y = (now - self.start) as f64 / self.per + self.baseline * (1.0 - self.decisions as f64 / self.total);
+        self.decisions += 1;
+        y
     }
-
-    #[inline]
-    pub(crate) fn record_expected(&mut self, o: usize, p: &[f64; NUM_ACTIONS]) {
-        let e = &mut self.expected[o];
-        for a in 0..NUM_ACTIONS {
-            e[a] += p[a];
-        }
-    }
-
-    /// The episode's visits over all rows, `Σ_o N[o]`.
-    pub(crate) fn total_visits(&self) -> u64 {
-        self.visited.iter().map(|&o| self.n[o as usize] as u64).sum()
-    }
-
-    /// Applies `θ[o][a] += step · (C[o][a] − π(a|o)·N[o])` (or, with masking,
-    /// `step · (C[o][a] − Σ_t π_t(a|o))`) to every visited row, the step
-    /// scaled as `normalize` says; adds the visits to `visits`, and clears
-    /// the counts for the next episode.
-    pub(crate) fn apply_normalized(
-        &mut self,
-        table: &mut BoltzmannTable,
-        step: f64,
-        normalize: Normalize,
-        visits: &mut [u64],
-    ) {
-        let masked = !self.expected.is_empty();
-        let step = match normalize {
-            Normalize::Episode => {
-                let total = self.total_visits();
-                if total == 0 { step } else { step * REFERENCE_VISITS / total as f64 }
-            }
-            _ => step,
-        };
-        for &o in &self.visited {
-            let o = o as usize;
-            let n = self.n[o];
-            visits[o] += n as u64;
-            // A zero step leaves θ unchanged, so the row's cache stays valid.
-            if step != 0.0 {
-                let step = if normalize == Normalize::Row { step / n as f64 } else { step };
-                let c = &self.c[o];
-                let mut delta = [0.0; NUM_ACTIONS];
-                if masked {
-                    let e = &self.expected[o];
-                    for a in 0..NUM_ACTIONS {
-                        delta[a] = step * (c[a] as f64 - e[a]);
-                    }
-                } else {
-                    let p = table.probabilities(o);
-                    let n = n as f64;
-                    for a in 0..NUM_ACTIONS {
-                        delta[a] = step * (c[a] as f64 - p[a] * n);
-                    }
-                }
-                table.add_row(o, &delta);
-            }
-            self.n[o] = 0;
-            self.c[o] = [0; NUM_ACTIONS];
-            if masked {
-                self.expected[o] = [0.0; NUM_ACTIONS];
-            }
-        }
-        self.visited.clear();
-    }
-}
-
-/// Chooses one action from a table, recording the experience.
-#[inline]
-fn choose(
-    table: &mut BoltzmannTable,
-    counts: &mut EpisodeCounts,
-    mask: Mask,
-    decision: &mut Decision<'_>,
-    rng: &mut SimRng,
-) -> Action {
-    let o = decision.observation().index();
-    let a = match mask {
-        Mask::None => table.sample(o, rng),
-        Mask::Illegal => {
-            let legal = decision.legal_actions();
-            let (a, p) = table.sample_masked(o, legal, rng);
-            counts.record_expected(o, p);
-            a
-        }
-    };
-    counts.record(o, a);
-    a
 }
 
 /// Centralised GAPS: one Boltzmann table shared by all modules; counts over
@@ -282,6 +209,7 @@ pub struct Gaps {
     visits: Vec<u64>,
     options: GapsOptions,
     state: LearnerState,
+    progress: Progress,
 }
 
 impl Gaps {
@@ -295,7 +223,7 @@ impl Gaps {
     pub fn with_table(table: BoltzmannTable, alpha: f64, mask: Mask) -> Gaps {
         let n = table.obs_size();
         Gaps {
-            counts: EpisodeCounts::new(n, mask),
+            counts: EpisodeCounts::new(n, mask, Credit::Episode),
             visits: vec![0; n],
             tau: table.tau(),
             table,
@@ -303,11 +231,15 @@ impl Gaps {
             mask,
             options: GapsOptions::default(),
             state: LearnerState::default(),
+            progress: Progress::default(),
         }
     }
 
     /// The same learner with the given options.
     pub fn with_options(mut self, options: GapsOptions) -> Gaps {
+        if options.credit != self.options.credit {
+            self.counts = EpisodeCounts::new(self.table.obs_size(), self.mask, options.credit);
+        }
         self.options = options;
         self.sync_tau();
         self
@@ -375,16 +307,25 @@ impl Gaps {
 
     /// Applies the update for the episode just run with global reward `reward`.
     pub fn update(&mut self, reward: f64) {
-        let step = self.state.step(&self.options, self.alpha, reward);
+        let step = self.state.take_episode(&self.options, self.alpha, reward);
         self.counts.apply_normalized(&mut self.table, step, self.options.normalize, &mut self.visits);
         self.sync_tau();
     }
 }
 
 impl Controller for Gaps {
+    fn begin_episode(&mut self, world: &World) {
+        if self.options.credit == Credit::ToGo {
+            let n = world.len();
+            let total = n as u64 * u64::from(world.config().turns);
+            self.progress = Progress::begin(world.sum_x(), n as f64, self.state.baseline_now(&self.options), total);
+        }
+    }
+
     #[inline]
     fn act(&mut self, decision: &mut Decision<'_>, rng: &mut SimRng) -> Action {
-        choose(&mut self.table, &mut self.counts, self.mask, decision, rng)
+        let progress = &mut self.progress;
+        choose(&mut self.table, &mut self.counts, self.mask, decision, rng, |d| progress.next(d.world().sum_x()))
     }
 
     fn end_episode(&mut self, outcome: &EpisodeOutcome<'_>) {
@@ -464,6 +405,7 @@ pub struct Dgaps {
     comm: Comm,
     motion: MotionModel,
     pending: Option<(f64, Vec<i32>)>,
+    progress: Vec<Progress>,
 }
 
 impl Dgaps {
@@ -474,7 +416,7 @@ impl Dgaps {
 
     /// One learner per given table (module `m` gets `tables[m]`).
     pub fn with_tables(tables: Vec<BoltzmannTable>, alpha: f64, mask: Mask) -> Dgaps {
-        let counts = tables.iter().map(|t| EpisodeCounts::new(t.obs_size(), mask)).collect();
+        let counts = tables.iter().map(|t| EpisodeCounts::new(t.obs_size(), mask, Credit::Episode)).collect();
         let visits = tables.iter().map(|t| vec![0; t.obs_size()]).collect();
         let states = vec![LearnerState::default(); tables.len()];
         let tau = tables.first().map_or(1.0, |t| t.tau());
@@ -491,6 +433,7 @@ impl Dgaps {
             comm: Comm::default(),
             motion: MotionModel::Free,
             pending: None,
+            progress: Vec::new(),
         }
     }
 
@@ -502,6 +445,10 @@ impl Dgaps {
 
     /// The same learners with the given options.
     pub fn with_options(mut self, options: GapsOptions) -> Dgaps {
+        if options.credit != self.options.credit {
+            self.counts =
+                self.tables.iter().map(|t| EpisodeCounts::new(t.obs_size(), self.mask, options.credit)).collect();
+        }
         self.options = options;
         self.sync_tau();
         self
@@ -578,7 +525,7 @@ impl Dgaps {
 
     fn apply(&mut self, rewards: &[f64]) {
         for m in 0..self.tables.len() {
-            let step = self.states[m].step(&self.options, self.alpha, rewards[m]);
+            let step = self.states[m].take_episode(&self.options, self.alpha, rewards[m]);
             self.counts[m].apply_normalized(&mut self.tables[m], step, self.options.normalize, &mut self.visits[m]);
         }
         self.sync_tau();
@@ -635,10 +582,25 @@ impl Dgaps {
 }
 
 impl Controller for Dgaps {
+    fn begin_episode(&mut self, world: &World) {
+        if self.options.credit == Credit::ToGo {
+            let turns = u64::from(world.config().turns);
+            self.progress = (0..world.len())
+                .map(|m| {
+                    let x = world.positions()[m].x as i64;
+                    Progress::begin(x, 1.0, self.states[m].baseline_now(&self.options), turns)
+                })
+                .collect();
+        }
+    }
+
     #[inline]
     fn act(&mut self, decision: &mut Decision<'_>, rng: &mut SimRng) -> Action {
         let m = decision.module().index();
-        choose(&mut self.tables[m], &mut self.counts[m], self.mask, decision, rng)
+        let progress = &mut self.progress;
+        choose(&mut self.tables[m], &mut self.counts[m], self.mask, decision, rng, |d| {
+            progress[m].next(d.position().x as i64)
+        })
     }
 
     fn end_episode(&mut self, outcome: &EpisodeOutcome<'_>) {

@@ -45,6 +45,7 @@
 
 mod config;
 mod convergence;
+mod counts;
 mod error;
 mod gaps;
 mod policy;
@@ -53,6 +54,7 @@ mod qlearn;
 mod rules;
 mod summary;
 mod trainer;
+mod warm_start;
 
 pub use config::{
     Algo, BEST_ALPHA, BEST_ALPHA_DECAY, BEST_BASELINE, BEST_DGAPS_ALPHA, BEST_SHARE_PARAMS, BEST_SHARE_REWARD,
@@ -62,6 +64,7 @@ pub use config::{
 pub use convergence::{
     Convergence, ConvergenceParams, ConvergenceReport, block_means, convergence, is_plateau, plateau_at_end,
 };
+pub use counts::Credit;
 pub use error::LearnError;
 pub use gaps::{Baseline, Comm, Dgaps, DgapsReward, Gaps, GapsOptions, LearnerState, Normalize, REFERENCE_VISITS};
 pub use policy::{BoltzmannTable, Mask, softmax};
@@ -72,3 +75,4 @@ pub use qlearn::{Exploration, QLearning, QParams};
 pub use rules::{ExtractedRule, extract_rules, rules_to_table};
 pub use summary::{Aggregate, SeedRun, TrainSummary, final_mean_reward, mean_std, verdict_name};
 pub use trainer::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, Checkpoint, Progress, StageReport, Trainer};
+pub use warm_start::{DEFAULT_INIT_STRENGTH, Init, StartTables, start_from_policy, start_from_rules, table_from_rules};

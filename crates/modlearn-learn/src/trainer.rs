@@ -11,6 +11,7 @@ use crate::gaps::{Baseline, Dgaps, Gaps, LearnerState};
 use crate::policy::BoltzmannTable;
 use crate::policy_file::{POLICY_FORMAT, POLICY_VERSION, PolicyFile, PolicyTable, TableKind};
 use crate::qlearn::QLearning;
+use crate::warm_start::{Init, StartTables, start_from_policy, start_from_rules};
 
 /// What the progress callback sees after every episode.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,6 +52,8 @@ pub struct StageReport {
     pub plateau_mean: Option<f64>,
 }
 
+// One per trainer, so the variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 enum Learner {
     Gaps(Gaps),
@@ -146,7 +149,51 @@ fn bad(msg: impl Into<String>) -> LearnError {
 
 impl Trainer {
     /// A fresh run. Fails with a clear error on a bad configuration or world.
+    /// A run whose `init` is `policy:FILE` needs the policy: use
+    /// [`Trainer::new_from_policy`].
     pub fn new(spec: &WorldSpec, config: &LearnConfig, seed: u64) -> Result<Trainer, LearnError> {
+        Trainer::new_from_policy(spec, config, seed, None)
+    }
+
+    /// A fresh run whose parameters start where `config.init` says (SPEC
+    /// section 8, warm start); `policy` is the saved policy of `init =
+    /// policy:FILE` (this crate reads no files). A policy that does not fit
+    /// the learner or the world is refused with the reason.
+    pub fn new_from_policy(
+        spec: &WorldSpec,
+        config: &LearnConfig,
+        seed: u64,
+        policy: Option<&PolicyFile>,
+    ) -> Result<Trainer, LearnError> {
+        let mut t = Trainer::build(spec, config, seed)?;
+        if let Some(start) = start_tables(spec, config, policy)? {
+            t.install(start);
+        }
+        Ok(t)
+    }
+
+    /// Puts the starting tables into the learner.
+    fn install(&mut self, start: StartTables) {
+        let c = &self.config;
+        self.learner = match &self.learner {
+            Learner::Gaps(_) => {
+                let table = BoltzmannTable::from_theta(start.into_iter().next().expect("one table"), c.tau);
+                Learner::Gaps(Gaps::with_table(table, c.alpha, c.mask).with_options(c.gaps_options()))
+            }
+            Learner::Dgaps(_) => {
+                let tables = start.into_iter().map(|t| BoltzmannTable::from_theta(t, c.tau)).collect();
+                Learner::Dgaps(
+                    Dgaps::with_tables(tables, c.alpha, c.mask)
+                        .with_options(c.gaps_options())
+                        .with_comm(c.comm(), self.spec.config.motion),
+                )
+            }
+            Learner::Q(_) => Learner::Q(QLearning::with_tables(start, c.q, c.tau, c.mask)),
+        };
+    }
+
+    /// A fresh run with every parameter at zero.
+    fn build(spec: &WorldSpec, config: &LearnConfig, seed: u64) -> Result<Trainer, LearnError> {
         let n = spec.modules();
         config.validate(n, spec.config.turns)?;
         let params = config.convergence.resolve(spec.config.turns);
@@ -460,7 +507,8 @@ impl Trainer {
         if !same_config(config, &c.config) {
             return Err(bad("it was made with another learning configuration"));
         }
-        let mut t = Trainer::new(spec, config, c.seed)?;
+        // The checkpoint's tables replace the start's.
+        let mut t = Trainer::build(spec, config, c.seed)?;
         let obs = spec.config.observation.size();
         let n = spec.modules();
         let expected_tables = if config.algo.per_module() { n } else { 1 };
@@ -555,6 +603,29 @@ impl Trainer {
     pub fn observation_mode(&self) -> ObservationMode {
         self.spec.config.observation
     }
+}
+
+/// The starting tables `config.init` asks for, or `None` for zeros.
+fn start_tables(
+    spec: &WorldSpec,
+    config: &LearnConfig,
+    policy: Option<&PolicyFile>,
+) -> Result<Option<StartTables>, LearnError> {
+    let (motion, observation) = (spec.config.motion, spec.config.observation);
+    let modules = spec.modules();
+    let gait = match &config.init {
+        Init::Zero => return Ok(None),
+        Init::HandFast => modlearn_gaits::Gait::HandFast,
+        Init::HandShape => modlearn_gaits::Gait::HandShape,
+        Init::Policy(path) => {
+            let policy = policy.ok_or_else(|| {
+                LearnError::BadPolicy(format!("init = policy:{path}, but the policy's tables were not given"))
+            })?;
+            return start_from_policy(policy, config.algo, modules, observation).map(Some);
+        }
+    };
+    let rules = gait.table(motion, observation);
+    Ok(Some(start_from_rules(&rules, config.init_strength, config.algo, modules)))
 }
 
 fn new_gaps(obs: usize, config: &LearnConfig) -> Gaps {

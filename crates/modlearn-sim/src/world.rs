@@ -97,6 +97,8 @@ pub struct World {
     obstacles: Vec<Pos>,
     start_cells: Vec<Pos>,
     positions: Vec<Pos>,
+    /// `Σ x_m`, kept up to date by the moves.
+    sum_x: i64,
     supported: u32,
     /// A box holding every module (see [`board::Bounds`]), and whether it is tight.
     bounds: board::Bounds,
@@ -137,6 +139,7 @@ impl World {
             obstacles,
             start_cells: shape.to_vec(),
             positions: shape.to_vec(),
+            sum_x: 0,
             supported: 0,
             bounds: board::Bounds::of(shape),
             bounds_tight: true,
@@ -198,8 +201,10 @@ impl World {
     }
 
     /// The sum of the modules' `x`, from which centre-of-mass rewards are taken.
+    #[inline]
     pub fn sum_x(&self) -> i64 {
-        self.positions.iter().map(|p| p.x as i64).sum()
+        debug_assert_eq!(self.sum_x, self.positions.iter().map(|p| p.x as i64).sum::<i64>());
+        self.sum_x
     }
 
     /// The centre of mass `X = (1/N) Σ x_m`.
@@ -275,6 +280,7 @@ impl World {
         }
         self.bounds = board::Bounds::of(&self.positions);
         self.bounds_tight = true;
+        self.sum_x = self.positions.iter().map(|p| p.x as i64).sum();
     }
 
     /// Grows the lattice if needed so that `p` is well inside it.
@@ -387,6 +393,7 @@ impl World {
         self.supported =
             self.supported - u32::from(self.lattice.solid_below(c)) + u32::from(self.lattice.solid_below(cq));
         self.positions[m.index()] = q;
+        self.sum_x += i64::from(q.x - p.x);
         self.bounds = self.bounds.with(q);
         self.bounds_tight = false;
         let fall = if self.supported == 0 { self.fall() } else { 0 };

@@ -1,0 +1,272 @@
+//! One episode's experience of one GAPS-family learner, and the update it
+//! makes (SPEC section 8), with the credit option.
+//!
+//! - `credit = episode` (the paper's): every visit of an episode is credited
+//!   with the episode's reward (less the baseline): `θ[o][a] += α (R − b)
+//!   (C[o][a] − π(a|o) N[o])`.
+//! - `credit = to-go`: each visit is credited only with the progress made
+//!   after it, `G_t = X(T) − X(t)` (an action cannot have caused what came
+//!   before it), less the share of the baseline still to come, `b (1 −
+//!   k/K)` for the episode's `k`-th of `K` decisions. This is the policy
+//!   gradient too (REINFORCE with reward-to-go), with less variance. The
+//!   update is `α Σ_visits (G_t − b_t)(e_a − π)`, gathered per row as
+//!   `R (C − πN) − (CY − π·NY)` with `Y_t = X(t) + b_t` summed per row.
+
+use modlearn_sim::{Action, Decision, NUM_ACTIONS, SimRng};
+use serde::{Deserialize, Serialize};
+
+use crate::error::LearnError;
+use crate::gaps::{Normalize, REFERENCE_VISITS};
+use crate::policy::{BoltzmannTable, Mask};
+
+/// Which reward each visit of an episode is credited with (option `credit`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Credit {
+    /// The episode's reward, for every visit (the paper's).
+    #[default]
+    Episode,
+    /// The progress made after the visit (reward-to-go).
+    ToGo,
+}
+
+impl Credit {
+    /// The config name (`episode`, `to-go`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Credit::Episode => "episode",
+            Credit::ToGo => "to-go",
+        }
+    }
+}
+
+impl std::fmt::Display for Credit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Credit {
+    type Err = LearnError;
+    fn from_str(s: &str) -> Result<Credit, LearnError> {
+        match s {
+            "episode" => Ok(Credit::Episode),
+            "to-go" => Ok(Credit::ToGo),
+            _ => Err(LearnError::UnknownName { what: "credit", value: s.to_string(), expected: "episode, to-go" }),
+        }
+    }
+}
+
+/// One episode's experience of one learner: `N[o]`, `C[o][a]` and, with
+/// masking, `Σ_t π_t(a|o)`; with `credit = to-go` also the visits' `Y_t`
+/// sums; plus the list of visited observations, so that the update touches
+/// only those rows (no sweep of the whole table).
+#[derive(Clone, Debug)]
+pub(crate) struct EpisodeCounts {
+    n: Vec<u32>,
+    c: Vec<[u32; NUM_ACTIONS]>,
+    expected: Vec<[f64; NUM_ACTIONS]>,
+    visited: Vec<u32>,
+    /// `credit = to-go`: `Σ Y_t` per row and action taken (`CY`), per row
+    /// (`NY`, without masking) or weighted by the masked `π_t` (`EY`).
+    to_go: Option<ToGo>,
+}
+
+#[derive(Clone, Debug)]
+struct ToGo {
+    cy: Vec<[f64; NUM_ACTIONS]>,
+    ny: Vec<f64>,
+    ey: Vec<[f64; NUM_ACTIONS]>,
+}
+
+/// How one episode's counts become the update.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Step {
+    /// `α_t`.
+    pub(crate) alpha: f64,
+    /// `R − b` (`R` without a baseline), credited to every visit with
+    /// `credit = episode`.
+    pub(crate) advantage: f64,
+    /// `R` (or the module's own reward), for `credit = to-go`.
+    pub(crate) reward: f64,
+}
+
+impl EpisodeCounts {
+    pub(crate) fn new(obs_size: usize, mask: Mask, credit: Credit) -> EpisodeCounts {
+        let expected = match mask {
+            Mask::None => Vec::new(),
+            Mask::Illegal => vec![[0.0; NUM_ACTIONS]; obs_size],
+        };
+        let to_go = (credit == Credit::ToGo).then(|| ToGo {
+            cy: vec![[0.0; NUM_ACTIONS]; obs_size],
+            ny: if mask == Mask::None { vec![0.0; obs_size] } else { Vec::new() },
+            ey: if mask == Mask::Illegal { vec![[0.0; NUM_ACTIONS]; obs_size] } else { Vec::new() },
+        });
+        EpisodeCounts {
+            n: vec![0; obs_size],
+            c: vec![[0; NUM_ACTIONS]; obs_size],
+            expected,
+            visited: Vec::new(),
+            to_go,
+        }
+    }
+
+    /// Whether visits carry `Y_t` (`credit = to-go`).
+    #[inline]
+    pub(crate) fn wants_progress(&self) -> bool {
+        self.to_go.is_some()
+    }
+
+    #[inline]
+    pub(crate) fn record(&mut self, o: usize, a: Action) {
+        if self.n[o] == 0 {
+            self.visited.push(o as u32);
+        }
+        self.n[o] += 1;
+        self.c[o][a.index()] += 1;
+    }
+
+    #[inline]
+    pub(crate) fn record_expected(&mut self, o: usize, p: &[f64; NUM_ACTIONS]) {
+        let e = &mut self.expected[o];
+        for a in 0..NUM_ACTIONS {
+            e[a] += p[a];
+        }
+    }
+
+    /// With `credit = to-go`: the visit's `Y_t` (and its masked `π_t`).
+    #[inline]
+    pub(crate) fn record_progress(&mut self, o: usize, a: Action, y: f64, p: Option<&[f64; NUM_ACTIONS]>) {
+        let Some(t) = &mut self.to_go else { return };
+        t.cy[o][a.index()] += y;
+        match p {
+            None => t.ny[o] += y,
+            Some(p) => {
+                let ey = &mut t.ey[o];
+                for a in 0..NUM_ACTIONS {
+                    ey[a] += y * p[a];
+                }
+            }
+        }
+    }
+
+    /// The episode's visits over all rows, `Σ_o N[o]`.
+    pub(crate) fn total_visits(&self) -> u64 {
+        self.visited.iter().map(|&o| self.n[o as usize] as u64).sum()
+    }
+
+    /// Applies the episode's update to every visited row (see the module
+    /// docs), the step scaled as `normalize` says; adds the visits to
+    /// `visits`, and clears the counts for the next episode.
+    pub(crate) fn apply_normalized(
+        &mut self,
+        table: &mut BoltzmannTable,
+        step: Step,
+        normalize: Normalize,
+        visits: &mut [u64],
+    ) {
+        let masked = !self.expected.is_empty();
+        // `credit = episode` multiplies the gradient by `α_t (R − b)`, as the
+        // paper's formula reads; `to-go` gathers `R (C − πN) − (CY − π NY)`.
+        let (coefficient, reward) = match &self.to_go {
+            None => (step.alpha * step.advantage, 1.0),
+            Some(_) => (step.alpha, step.reward),
+        };
+        let coefficient = match normalize {
+            Normalize::Episode => {
+                let total = self.total_visits();
+                if total == 0 { coefficient } else { coefficient * REFERENCE_VISITS / total as f64 }
+            }
+            _ => coefficient,
+        };
+        for &o in &self.visited {
+            let o = o as usize;
+            let n = self.n[o];
+            visits[o] += n as u64;
+            // A zero step leaves θ unchanged, so the row's cache stays valid.
+            if coefficient != 0.0 {
+                let k = if normalize == Normalize::Row { coefficient / n as f64 } else { coefficient };
+                let c = &self.c[o];
+                let mut delta = [0.0; NUM_ACTIONS];
+                if masked {
+                    let e = &self.expected[o];
+                    for a in 0..NUM_ACTIONS {
+                        delta[a] = k * (c[a] as f64 - e[a]);
+                    }
+                } else {
+                    let p = table.probabilities(o);
+                    let n = n as f64;
+                    for a in 0..NUM_ACTIONS {
+                        delta[a] = k * (c[a] as f64 - p[a] * n);
+                    }
+                }
+                if let Some(t) = &self.to_go {
+                    let cy = &t.cy[o];
+                    if masked {
+                        let ey = &t.ey[o];
+                        for a in 0..NUM_ACTIONS {
+                            delta[a] = reward * delta[a] - k * (cy[a] - ey[a]);
+                        }
+                    } else {
+                        let p = table.probabilities(o);
+                        for a in 0..NUM_ACTIONS {
+                            delta[a] = reward * delta[a] - k * (cy[a] - p[a] * t.ny[o]);
+                        }
+                    }
+                }
+                table.add_row(o, &delta);
+            }
+            self.n[o] = 0;
+            self.c[o] = [0; NUM_ACTIONS];
+            if masked {
+                self.expected[o] = [0.0; NUM_ACTIONS];
+            }
+            if let Some(t) = &mut self.to_go {
+                t.cy[o] = [0.0; NUM_ACTIONS];
+                if masked {
+                    t.ey[o] = [0.0; NUM_ACTIONS];
+                } else {
+                    t.ny[o] = 0.0;
+                }
+            }
+        }
+        self.visited.clear();
+    }
+}
+
+/// Chooses one action from a table, recording the experience; `progress`
+/// is the visit's `Y_t` (only asked for with `credit = to-go`).
+#[inline]
+pub(crate) fn choose(
+    table: &mut BoltzmannTable,
+    counts: &mut EpisodeCounts,
+    mask: Mask,
+    decision: &mut Decision<'_>,
+    rng: &mut SimRng,
+    progress: impl FnOnce(&Decision<'_>) -> f64,
+) -> Action {
+    let o = decision.observation().index();
+    let a = match mask {
+        Mask::None => {
+            let a = table.sample(o, rng);
+            if counts.wants_progress() {
+                let y = progress(decision);
+                counts.record_progress(o, a, y, None);
+            }
+            a
+        }
+        Mask::Illegal => {
+            let legal = decision.legal_actions();
+            let (a, p) = table.sample_masked(o, legal, rng);
+            counts.record_expected(o, p);
+            if counts.wants_progress() {
+                let p = *p;
+                let y = progress(decision);
+                counts.record_progress(o, a, y, Some(&p));
+            }
+            a
+        }
+    };
+    counts.record(o, a);
+    a
+}
