@@ -1,7 +1,8 @@
 //! The gaits.
 
 use crate::pattern::{Rule, expand};
-use modlearn_sim::{Action, MotionModel, ObservationMode, RuleTable};
+use crate::rulefile::RuleSet;
+use modlearn_sim::{MotionModel, ObservationMode, RuleTable};
 use std::fmt;
 use std::str::FromStr;
 
@@ -44,11 +45,26 @@ impl Gait {
         // The patterns use only `x`, `.` and `?`, so they mean the same in both
         // observation modes; the mode only sets the table's size.
         let _ = observation;
+        self.rule_set(motion).rules
+    }
+
+    /// The gait's rule file for a motion model (`crates/modlearn-gaits/rules/`,
+    /// embedded in the crate): the text `modlearn rules` prints and `rules:FILE` reads.
+    pub const fn rule_file(self, motion: MotionModel) -> &'static str {
         match (self, motion) {
-            (Gait::HandFast, MotionModel::Free) => fast_free(),
-            (Gait::HandFast, MotionModel::Sliding) => fast_sliding(),
-            (Gait::HandShape, MotionModel::Free) => shape_free(),
-            (Gait::HandShape, MotionModel::Sliding) => shape_sliding(),
+            (Gait::HandFast, MotionModel::Free) => include_str!("../rules/hand-fast-free.rules"),
+            (Gait::HandFast, MotionModel::Sliding) => include_str!("../rules/hand-fast-sliding.rules"),
+            (Gait::HandShape, MotionModel::Free) => include_str!("../rules/hand-shape-free.rules"),
+            (Gait::HandShape, MotionModel::Sliding) => include_str!("../rules/hand-shape-sliding.rules"),
+        }
+    }
+
+    /// The gait's rule file, parsed.
+    pub fn rule_set(self, motion: MotionModel) -> RuleSet {
+        match RuleSet::parse(self.rule_file(motion)) {
+            Ok(set) => set,
+            // The embedded files are read by the tests; a bad one is a build defect.
+            Err(e) => panic!("the embedded rule file of {self}, {motion} is broken: {e}"),
         }
     }
 
@@ -97,170 +113,23 @@ pub fn hand_shape(motion: MotionModel, observation: ObservationMode) -> RuleTabl
     Gait::HandShape.table(motion, observation)
 }
 
-fn fast_free() -> Vec<Rule> {
-    vec![
-        Rule::new(".x. / .@. / ...", Action::NE, "tuned exception"),
-        Rule::new("..x / .@x / ..x", Action::N, "tuned exception"),
-        Rule::new("..x / .@x / .x.", Action::N, "tuned exception"),
-        Rule::new(".xx / .@x / .x.", Action::N, "tuned exception"),
-        Rule::new("... / .@. / .xx", Action::NE, "tuned exception"),
-        Rule::new(".x. / .@. / .xx", Action::NE, "tuned exception"),
-        Rule::new("... / .@. / x..", Action::SE, "tuned exception"),
-        Rule::new(".x. / .@. / x..", Action::NE, "tuned exception"),
-        Rule::new("..x / .@x / xxx", Action::N, "tuned exception"),
-        Rule::new("... / x@. / ...", Action::N, "tuned exception"),
-        Rule::new(".x. / x@. / ...", Action::NE, "tuned exception"),
-        Rule::new("... / x@x / ...", Action::N, "tuned exception"),
-        Rule::new(".x. / x@. / .x.", Action::NE, "tuned exception"),
-        Rule::new("..x / x@. / .x.", Action::N, "tuned exception"),
-        Rule::new("..x / x@x / .x.", Action::NE, "tuned exception"),
-        Rule::new(".x. / x@. / .xx", Action::NE, "tuned exception"),
-        Rule::new("... / x@. / x..", Action::N, "tuned exception"),
-        Rule::new(".x. / x@. / x..", Action::NE, "tuned exception"),
-        Rule::new("..x / x@. / x..", Action::N, "tuned exception"),
-        Rule::new("... / x@. / x.x", Action::E, "tuned exception"),
-        Rule::new(".x. / x@. / x.x", Action::NE, "tuned exception"),
-        Rule::new(".x. / x@. / xx.", Action::NE, "tuned exception"),
-        Rule::new("..x / x@x / xx.", Action::N, "tuned exception"),
-        Rule::new("... / x@. / xxx", Action::E, "tuned exception"),
-        Rule::new(".x. / x@. / xxx", Action::NE, "tuned exception"),
-        Rule::new("..x / x@. / xxx", Action::N, "tuned exception"),
-        Rule::new("x.. / .@. / ...", Action::N, "tuned exception"),
-        Rule::new("xx. / .@. / ...", Action::NE, "tuned exception"),
-        Rule::new("x.x / .@x / ..x", Action::N, "tuned exception"),
-        Rule::new("xx. / .@. / .x.", Action::NE, "tuned exception"),
-        Rule::new("x.. / .@. / x..", Action::N, "tuned exception"),
-        Rule::new("xx. / .@. / x..", Action::NE, "tuned exception"),
-        Rule::new("xx. / .@. / xxx", Action::N, "tuned exception"),
-        Rule::new("x.. / x@. / ...", Action::N, "tuned exception"),
-        Rule::new("xx. / x@. / ...", Action::NE, "tuned exception"),
-        Rule::new("x.. / x@x / ...", Action::N, "tuned exception"),
-        Rule::new("x.. / x@. / ..x", Action::E, "tuned exception"),
-        Rule::new("x.. / x@. / .x.", Action::N, "tuned exception"),
-        Rule::new("xx. / x@. / .x.", Action::NE, "tuned exception"),
-        Rule::new("x.x / x@. / .x.", Action::N, "tuned exception"),
-        Rule::new("xx. / x@. / .xx", Action::NE, "tuned exception"),
-        Rule::new("x.. / x@. / x..", Action::N, "tuned exception"),
-        Rule::new("xx. / x@. / x..", Action::NE, "tuned exception"),
-        Rule::new("x.x / x@. / x..", Action::N, "tuned exception"),
-        Rule::new("x.. / x@x / x..", Action::N, "tuned exception"),
-        Rule::new("x.x / x@x / x..", Action::N, "tuned exception"),
-        Rule::new("xx. / x@. / xx.", Action::NE, "tuned exception"),
-        Rule::new("xx. / x@. / xxx", Action::NE, "tuned exception"),
-        Rule::new("x.x / x@. / xxx", Action::N, "tuned exception"),
-        Rule::new("?.. / x@? / ???", Action::NE, "front of a pair: step up so the pair becomes a column"),
-        Rule::new("??? / ?@. / ???", Action::E, "east when the way is free"),
-        Rule::new("??. / ?@x / ???", Action::NE, "blocked: climb"),
-        Rule::new("??? / ?@x / ??.", Action::SE, "blocked: descend"),
-    ]
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::built_gaits;
 
-fn fast_sliding() -> Vec<Rule> {
-    let mut rules = vec![
-        Rule::new("... / .@x / ..x", Action::S, "tuned exception"),
-        Rule::new(".xx / .@x / ..x", Action::S, "tuned exception"),
-        Rule::new(".xx / .@. / .xx", Action::E, "tuned exception"),
-        Rule::new("... / .@x / .xx", Action::N, "tuned exception"),
-        Rule::new("..x / .@x / .xx", Action::NE, "tuned exception"),
-        Rule::new(".xx / .@x / .xx", Action::N, "tuned exception"),
-        Rule::new("..x / .@x / xxx", Action::NE, "tuned exception"),
-        Rule::new("... / x@. / ...", Action::SW, "tuned exception"),
-        Rule::new("... / x@. / x..", Action::S, "tuned exception"),
-        Rule::new("... / x@x / x..", Action::SE, "tuned exception"),
-        Rule::new("... / x@. / x.x", Action::S, "tuned exception"),
-        Rule::new("... / x@x / x.x", Action::S, "tuned exception"),
-        Rule::new("..x / x@x / x.x", Action::S, "tuned exception"),
-        Rule::new("... / x@x / xxx", Action::NE, "tuned exception"),
-        Rule::new("..x / x@x / xxx", Action::NE, "tuned exception"),
-        Rule::new("xx. / .@. / xxx", Action::N, "tuned exception"),
-        Rule::new("xx. / x@. / x..", Action::S, "tuned exception"),
-        Rule::new("x.. / x@x / x.x", Action::S, "tuned exception"),
-        Rule::new("x.x / x@x / x.x", Action::S, "tuned exception"),
-        Rule::new("xx. / x@. / xx.", Action::SE, "tuned exception"),
-        Rule::new("xxx / x@. / xx.", Action::SE, "tuned exception"),
-        Rule::new("x.. / x@. / xxx", Action::E, "tuned exception"),
-        Rule::new("xx. / x@. / xxx", Action::E, "tuned exception"),
-        Rule::new("xxx / x@. / xxx", Action::E, "tuned exception"),
-        Rule::new("x.. / x@x / xxx", Action::NE, "tuned exception"),
-    ];
-    rules.extend(tread_sliding());
-    rules
-}
-
-fn tread_sliding() -> Vec<Rule> {
-    vec![
-        Rule::new("... / ?@. / ?xx", Action::E, "slide east along the top"),
-        Rule::new("?.. / ?@. / ?x.", Action::SE, "over the front edge"),
-        Rule::new("x.. / x@. / ?.?", Action::S, "down the front face"),
-        Rule::new("?.. / .@x / ??x", Action::NE, "top of the back: roll over"),
-        Rule::new("?.x / .@x / ???", Action::N, "up the back face"),
-    ]
-}
-
-fn shape_free() -> Vec<Rule> {
-    vec![
-        Rule::new(".x. / .@. / ..x", Action::E, "tuned exception"),
-        Rule::new("... / .@x / ..x", Action::SW, "tuned exception"),
-        Rule::new("..x / .@x / ..x", Action::S, "tuned exception"),
-        Rule::new(".xx / .@x / ..x", Action::S, "tuned exception"),
-        Rule::new("... / .@. / .x.", Action::SE, "tuned exception"),
-        Rule::new(".x. / .@x / .x.", Action::SE, "tuned exception"),
-        Rule::new("..x / .@x / .x.", Action::NE, "tuned exception"),
-        Rule::new("..x / .@x / .xx", Action::NE, "tuned exception"),
-        Rule::new("... / .@x / x..", Action::S, "tuned exception"),
-        Rule::new("... / .@. / x.x", Action::S, "tuned exception"),
-        Rule::new("... / .@. / xx.", Action::SE, "tuned exception"),
-        Rule::new("... / .@x / xx.", Action::SE, "tuned exception"),
-        Rule::new(".x. / .@. / xxx", Action::E, "tuned exception"),
-        Rule::new(".xx / .@. / xxx", Action::E, "tuned exception"),
-        Rule::new("... / .@x / xxx", Action::NE, "tuned exception"),
-        Rule::new(".x. / .@x / xxx", Action::NE, "tuned exception"),
-        Rule::new("... / x@. / ...", Action::SW, "tuned exception"),
-        Rule::new(".x. / x@. / ...", Action::SW, "tuned exception"),
-        Rule::new("..x / x@. / ...", Action::N, "tuned exception"),
-        Rule::new(".xx / x@. / ...", Action::SW, "tuned exception"),
-        Rule::new(".x. / x@x / ...", Action::S, "tuned exception"),
-        Rule::new(".xx / x@x / .x.", Action::SE, "tuned exception"),
-        Rule::new(".x. / x@x / x..", Action::S, "tuned exception"),
-        Rule::new("..x / x@x / x..", Action::S, "tuned exception"),
-        Rule::new("... / x@. / xx.", Action::SE, "tuned exception"),
-        Rule::new(".x. / x@. / xx.", Action::N, "tuned exception"),
-        Rule::new("... / x@x / xx.", Action::SE, "tuned exception"),
-        Rule::new("..x / x@x / xx.", Action::SE, "tuned exception"),
-        Rule::new("..x / x@. / xxx", Action::E, "tuned exception"),
-        Rule::new("x.. / .@x / .xx", Action::W, "tuned exception"),
-        Rule::new("x.x / .@x / .xx", Action::W, "tuned exception"),
-        Rule::new("x.. / .@. / xxx", Action::E, "tuned exception"),
-        Rule::new("x.. / x@. / xx.", Action::E, "tuned exception"),
-        Rule::new("xx. / x@. / xx.", Action::E, "tuned exception"),
-        Rule::new("x.. / x@x / xx.", Action::SE, "tuned exception"),
-        Rule::new("x.. / x@. / xxx", Action::E, "tuned exception"),
-        Rule::new("??? / ?@. / x..", Action::S, "slide down the front face"),
-        Rule::new("... / ?@. / ?x.", Action::E, "front column top: step over the edge"),
-        Rule::new("... / ?@. / ?xx", Action::E, "the top row shifts east"),
-        Rule::new("... / .@. / ?.x", Action::E, "top-back corner follows the row"),
-        Rule::new("..x / .@x / ???", Action::N, "the back column rises"),
-    ]
-}
-
-fn shape_sliding() -> Vec<Rule> {
-    let mut rules = vec![
-        Rule::new("... / .@x / ..x", Action::S, "tuned exception"),
-        Rule::new("..x / .@x / ..x", Action::NE, "tuned exception"),
-        Rule::new("... / .@x / .xx", Action::N, "tuned exception"),
-        Rule::new("..x / .@x / .xx", Action::NE, "tuned exception"),
-        Rule::new(".xx / .@x / .xx", Action::N, "tuned exception"),
-        Rule::new("..x / .@x / xxx", Action::NE, "tuned exception"),
-        Rule::new(".xx / .@x / xxx", Action::W, "tuned exception"),
-        Rule::new("... / x@. / ...", Action::SW, "tuned exception"),
-        Rule::new("... / x@. / x..", Action::S, "tuned exception"),
-        Rule::new("xxx / .@. / xx.", Action::W, "tuned exception"),
-        Rule::new("xx. / .@. / xxx", Action::W, "tuned exception"),
-        Rule::new("xx. / x@. / x..", Action::S, "tuned exception"),
-        Rule::new("xx. / x@. / xx.", Action::SE, "tuned exception"),
-        Rule::new("x.. / x@. / xxx", Action::E, "tuned exception"),
-        Rule::new("x.. / x@x / xxx", Action::NE, "tuned exception"),
-    ];
-    rules.extend(tread_sliding());
-    rules
+    #[test]
+    fn the_embedded_rule_files_are_the_code_built_gaits() {
+        for gait in Gait::ALL {
+            for motion in [MotionModel::Free, MotionModel::Sliding] {
+                let built = built_gaits::rules(gait, motion);
+                let set = gait.rule_set(motion);
+                assert_eq!(set.motion, Some(motion));
+                assert_eq!(set.rules, built, "{gait}, {motion}");
+                for mode in [ObservationMode::Binary, ObservationMode::Ternary] {
+                    assert_eq!(gait.table(motion, mode), expand(&built, mode), "{gait}, {motion}, {mode}");
+                }
+            }
+        }
+    }
 }

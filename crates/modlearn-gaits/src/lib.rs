@@ -28,10 +28,14 @@
 //! ```
 #![warn(missing_docs)]
 
+#[cfg(test)]
+mod built_gaits;
 mod gaits;
 mod measure;
 mod pattern;
+mod rulefile;
 
 pub use gaits::{Gait, UnknownGait, hand_fast, hand_shape};
 pub use measure::{Measurement, ShapeObserver, measure};
 pub use pattern::{CellPattern, Pattern, PatternError, Rule, draw_rules, expand};
+pub use rulefile::{RuleFileError, RuleSet, exact_pattern, parse};

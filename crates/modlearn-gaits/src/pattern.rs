@@ -63,7 +63,7 @@ pub struct Pattern(pub [CellPattern; 8]);
 
 /// Where each observation index sits in a 3×3 picture read row by row from
 /// the top-left (NW N NE / W @ E / SW S SE); `None` is the centre.
-const PICTURE_ORDER: [Option<usize>; 9] =
+pub(crate) const PICTURE_ORDER: [Option<usize>; 9] =
     [Some(7), Some(0), Some(1), Some(6), None, Some(2), Some(5), Some(4), Some(3)];
 
 /// Why a pattern could not be read.
@@ -126,15 +126,15 @@ pub struct Rule {
     /// The action taken (`Nop` rules stop later rules from matching).
     pub action: Action,
     /// A short note: what the rule is for.
-    pub note: &'static str,
+    pub note: String,
 }
 
 impl Rule {
     /// A rule from a pattern text (see [`Pattern::parse`]); panics on a bad
     /// pattern, so it is meant for rules written in source code.
-    pub fn new(pattern: &str, action: Action, note: &'static str) -> Rule {
+    pub fn new(pattern: &str, action: Action, note: &str) -> Rule {
         match Pattern::parse(pattern) {
-            Ok(pattern) => Rule { pattern, action, note },
+            Ok(pattern) => Rule { pattern, action, note: note.to_string() },
             Err(e) => panic!("{e}"),
         }
     }
