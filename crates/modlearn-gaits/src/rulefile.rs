@@ -150,7 +150,7 @@ impl RuleSet {
                 let col = l.code.iter().find(|&&(_, c)| c == '=').map_or(1, |&(c, _)| c);
                 return Err(l.error(col, "a `key = value` line must come before the first rule"));
             }
-            if rows.len() % 3 != 0 {
+            if !rows.len().is_multiple_of(3) {
                 let at = rows[rows.len() - rows.len() % 3];
                 return Err(at.error(
                     1,
