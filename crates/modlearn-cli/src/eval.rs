@@ -1,6 +1,6 @@
 //! `modlearn eval`: a learned policy's reward over fresh episodes.
 
-use crate::policy::load_policy;
+use crate::policy::{load_policy, rules_table, rules_world_defaults};
 use crate::run::{RunArgs, report};
 use crate::setup::WorldArgs;
 use anyhow::Result;
@@ -15,8 +15,11 @@ pub struct EvalArgs {
     #[command(flatten)]
     pub world: WorldArgs,
     /// The policy file (`policy.json` of a `modlearn train` output folder)
-    #[arg(long, value_name = "FILE")]
-    pub policy: PathBuf,
+    #[arg(long, value_name = "FILE", required_unless_present = "rules")]
+    pub policy: Option<PathBuf>,
+    /// Evaluate a rule file instead (docs/rules.md; deterministic)
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["policy", "greedy", "sample"])]
+    pub rules: Option<PathBuf>,
     /// Act by argmax θ (or Q) [default for Q-learning policies, whose training
     /// behaviour, ε-greedy, is not the Boltzmann distribution]
     #[arg(long, conflicts_with = "sample")]
@@ -37,7 +40,11 @@ pub struct EvalArgs {
 
 pub fn main(args: EvalArgs) -> Result<()> {
     anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
-    let policy = load_policy(&args.policy)?;
+    if let Some(path) = &args.rules {
+        return eval_rules(&args, path);
+    }
+    let policy_path = args.policy.clone().expect("clap requires --policy or --rules");
+    let policy = load_policy(&policy_path)?;
     // The world defaults to the one the policy was trained in.
     let mut world_args = args.world.clone();
     world_args.observation = world_args.observation.or(Some(policy.observation));
@@ -57,9 +64,33 @@ pub fn main(args: EvalArgs) -> Result<()> {
     let started = std::time::Instant::now();
     let rewards: Vec<f64> =
         (0..args.episodes).map(|_| world.run_episode(&mut ctrl, &mut rng, &mut ()).reward).collect();
-    let name = format!("{}{}", if greedy { "greedy:" } else { "policy:" }, args.policy.display());
+    let name = format!("{}{}", if greedy { "greedy:" } else { "policy:" }, policy_path.display());
     let run = RunArgs {
         world: args.world,
+        episodes: args.episodes,
+        seed: args.seed,
+        controller: name,
+        trace: None,
+        json: args.json,
+    };
+    report(&run, &resolved, world.len(), &rewards, started.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// `modlearn eval --rules FILE`: a rule file's reward over fresh episodes.
+fn eval_rules(args: &EvalArgs, path: &std::path::Path) -> Result<()> {
+    let name = format!("rules:{}", path.display());
+    let mut world_args = args.world.clone();
+    rules_world_defaults(&name, &mut world_args)?;
+    let resolved = world_args.resolve()?;
+    let mut world = resolved.world()?;
+    let mut ctrl = rules_table(path, &world)?;
+    let mut rng = rng_from_seed(args.seed);
+    let started = std::time::Instant::now();
+    let rewards: Vec<f64> =
+        (0..args.episodes).map(|_| world.run_episode(&mut ctrl, &mut rng, &mut ()).reward).collect();
+    let run = RunArgs {
+        world: args.world.clone(),
         episodes: args.episodes,
         seed: args.seed,
         controller: name,

@@ -12,6 +12,7 @@ mod run;
 mod setup;
 mod show;
 mod train;
+mod verify;
 
 use clap::{Parser, Subcommand};
 
@@ -42,8 +43,10 @@ enum Command {
     Merge(train::MergeArgs),
     /// Evaluate a learned policy over fresh episodes.
     Eval(eval::EvalArgs),
-    /// Print the deterministic rules (argmax θ) of a learned policy as 3×3 pictures.
+    /// Print the deterministic rules (argmax θ) of a learned policy as 3×3 pictures or a rule file.
     Rules(rules::RulesArgs),
+    /// Analyse a deterministic controller exactly: E[R], speeds, stalls, worst case (SPEC section 12).
+    Verify(verify::VerifyArgs),
 }
 
 fn main() {
@@ -58,6 +61,7 @@ fn main() {
         Command::Merge(args) => train::merge(args),
         Command::Show(args) => show::main(args),
         Command::Rules(args) => rules::main(args),
+        Command::Verify(args) => verify::main(args),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -1,17 +1,28 @@
 //! `modlearn rules`: the deterministic rules of a learned table, as 3×3 pictures.
 
 use crate::policy::load_policy;
+use anyhow::Context;
 use anyhow::Result;
 use clap::Args;
-use modlearn_learn::extract_rules;
-use modlearn_sim::{Action, observation_picture};
+use modlearn_gaits::{Gait, Rule, RuleSet, exact_pattern};
+use modlearn_learn::{BoltzmannTable, Mask, PolicyFile, extract_rules};
+use modlearn_sim::{Action, Observation, observation_picture};
 use std::path::PathBuf;
 
 /// Flags of `modlearn rules`.
 #[derive(Args, Debug)]
 pub struct RulesArgs {
-    /// The policy file (`policy.json` of a `modlearn train` output folder)
+    /// The policy file (`policy.json` of a `modlearn train` output folder), or
+    /// `hand-fast` / `hand-shape` for a hand-designed gait's rule file
     pub policy: PathBuf,
+    /// Output: `pictures` (3×3 pictures with probabilities and visits), `json`,
+    /// or `rules` (a rule file, docs/rules.md, that `rules:FILE` reads back:
+    /// every observation whose argmax is not NOP, visited ones first)
+    #[arg(long, default_value = "pictures", value_parser = ["pictures", "json", "rules"])]
+    pub format: String,
+    /// The motion model of a hand-designed gait's rules (hand-fast, hand-shape)
+    #[arg(long, default_value_t = modlearn_sim::MotionModel::Free)]
+    pub motion: modlearn_sim::MotionModel,
     /// Only rules whose action has at least this probability
     #[arg(long, default_value_t = 0.0)]
     pub min_prob: f64,
@@ -24,7 +35,7 @@ pub struct RulesArgs {
     /// At most this many rules (0 = all)
     #[arg(long, default_value_t = 0)]
     pub limit: usize,
-    /// Print the rules as a JSON array
+    /// Print the rules as a JSON array (the same as `--format json`)
     #[arg(long)]
     pub json: bool,
 }
@@ -35,13 +46,22 @@ pub fn main(args: RulesArgs) -> Result<()> {
         "--min-prob must be a probability in [0, 1], not {}",
         args.min_prob
     );
+    if let Ok(gait) = args.policy.to_string_lossy().parse::<Gait>()
+        && !args.policy.exists()
+    {
+        print!("{}", gait.rule_file(args.motion));
+        return Ok(());
+    }
     let policy = load_policy(&args.policy)?;
+    if args.format == "rules" {
+        return print_rule_file(&args, &policy);
+    }
     let mut rules = extract_rules(&policy, args.table)?;
     rules.retain(|r| r.probability >= args.min_prob && !(args.moving_only && r.action == Action::Nop));
     if args.limit > 0 {
         rules.truncate(args.limit);
     }
-    if args.json {
+    if args.json || args.format == "json" {
         let v: Vec<_> = rules
             .iter()
             .map(|r| {
@@ -103,4 +123,58 @@ pub fn format_rules(rules: &[modlearn_learn::ExtractedRule], mode: modlearn_sim:
         out.push('\n');
     }
     out
+}
+
+/// `--format rules`: the policy's argmax rules as a rule file on stdout.
+fn print_rule_file(args: &RulesArgs, policy: &PolicyFile) -> Result<()> {
+    let table = policy
+        .tables
+        .get(args.table)
+        .with_context(|| format!("no table {}: the policy has {}", args.table, policy.tables.len()))?;
+    let greedy =
+        modlearn_verify::greedy_table(&BoltzmannTable::from_theta(table.theta.clone(), policy.tau), policy.observation);
+    let extracted = extract_rules(policy, args.table)?;
+    let mut rules: Vec<Rule> = Vec::new();
+    let mut listed = vec![false; policy.observation.size()];
+    // Visited observations, most visited first, then the rest whose argmax is a move.
+    for r in &extracted {
+        listed[r.observation.index()] = true;
+        if r.action != Action::Nop && r.probability >= args.min_prob {
+            let note = format!("o={} p={:.2} {:.2}% of visits", r.observation.0, r.probability, 100.0 * r.visit_share);
+            rules.push(Rule { pattern: exact_pattern(r.observation, policy.observation), action: r.action, note });
+        }
+    }
+    for (o, action) in greedy.rules() {
+        if !listed[o.index()] && action != Action::Nop {
+            let p = modlearn_learn::softmax(&table.theta[o.index()], policy.tau)[action.index()];
+            if p >= args.min_prob {
+                let note = format!("o={} p={p:.2} never visited in training", o.0);
+                rules.push(Rule { pattern: exact_pattern(Observation(o.0), policy.observation), action, note });
+            }
+        }
+    }
+    if args.limit > 0 {
+        rules.truncate(args.limit);
+    }
+    if policy.mask == Mask::Illegal {
+        eprintln!(
+            "note: the policy was trained with mask = illegal: its greedy controller takes the best legal action, \
+             which a rule file cannot say; the file holds the argmax over all nine actions"
+        );
+    }
+    let per =
+        if policy.per_module() { format!(", table {} of {}", args.table, policy.tables.len()) } else { String::new() };
+    let trained =
+        policy.trained_in.map_or(String::new(), |t| format!(", trained with {} motion and T = {}", t.motion, t.turns));
+    let title = format!(
+        "The argmax rules of {}{per}: {} policy, {} modules{trained}.\n\
+         Every observation whose argmax θ is not NOP, visited ones first (p: its probability at τ = {}).",
+        args.policy.display(),
+        policy.algo,
+        policy.modules,
+        policy.tau
+    );
+    let set = RuleSet { motion: policy.trained_in.map(|t| t.motion), observation: Some(policy.observation), rules };
+    print!("{}", set.to_text(&title));
+    Ok(())
 }

@@ -1,7 +1,7 @@
 //! `modlearn run`: episodes of a controller, and their reward.
 
 use crate::output::{mean_std, write_atomic};
-use crate::policy::{CONTROLLERS, controller};
+use crate::policy::{CONTROLLERS, controller, rules_world_defaults};
 use crate::setup::Resolved;
 use crate::setup::WorldArgs;
 use anyhow::{Context, Result};
@@ -21,8 +21,9 @@ pub struct RunArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Controller: random (uniform over the 9 actions), hand-fast (fastest
-    /// hand-designed gait), hand-shape (shape-keeping gait), policy:FILE (a
-    /// learned policy, sampled), greedy:FILE (a learned policy, argmax)
+    /// hand-designed gait), hand-shape (shape-keeping gait), rules:FILE (a
+    /// rule file, docs/rules.md), policy:FILE (a learned policy, sampled),
+    /// greedy:FILE (a learned policy, argmax)
     #[arg(long, default_value = "random")]
     pub controller: String,
     /// Write the first episode's trace (SPEC section 11, JSON Lines) to FILE
@@ -35,7 +36,9 @@ pub struct RunArgs {
 
 pub fn main(args: RunArgs) -> Result<()> {
     anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
-    let resolved = args.world.resolve()?;
+    let mut world_args = args.world.clone();
+    rules_world_defaults(&args.controller, &mut world_args)?;
+    let resolved = world_args.resolve()?;
     let mut world = resolved.world()?;
     let mut ctrl = controller(&args.controller, &world)?;
     let _ = CONTROLLERS;

@@ -1,7 +1,7 @@
 //! `modlearn show`: an episode as an animated SVG, a GIF or an HTML viewer.
 
 use crate::output::write_atomic;
-use crate::policy::controller;
+use crate::policy::{controller, rules_world_defaults};
 use crate::setup::WorldArgs;
 use anyhow::{Context, Result};
 use clap::Args;
@@ -17,7 +17,7 @@ pub struct ShowArgs {
     /// Show this trace file (SPEC section 11) instead of running an episode
     #[arg(long, value_name = "FILE")]
     pub trace: Option<PathBuf>,
-    /// Controller of the episode: random, hand-fast, hand-shape, policy:FILE, greedy:FILE [default: hand-fast]
+    /// Controller of the episode: random, hand-fast, hand-shape, rules:FILE, policy:FILE, greedy:FILE [default: hand-fast]
     #[arg(long, conflicts_with = "trace")]
     pub controller: Option<String>,
     /// Seed of the episode
@@ -63,7 +63,9 @@ pub fn main(args: ShowArgs) -> Result<()> {
         }
         None => {
             let name = args.controller.as_deref().unwrap_or("hand-fast");
-            let resolved = args.world.resolve()?;
+            let mut world_args = args.world.clone();
+            rules_world_defaults(name, &mut world_args)?;
+            let resolved = world_args.resolve()?;
             let mut world = resolved.world()?;
             let mut ctrl = controller(name, &world)?;
             let trace = Trace::record(&mut world, &mut ctrl, &mut rng_from_seed(args.seed));

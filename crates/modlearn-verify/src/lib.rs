@@ -96,7 +96,7 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Options {
-        Options { max_states: 5_000_000, worst_case: true, witness: true }
+        Options { max_states: 2_000_000, worst_case: true, witness: true }
     }
 }
 

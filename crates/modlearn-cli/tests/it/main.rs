@@ -2,6 +2,7 @@
 
 mod errors;
 mod train;
+mod verify;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

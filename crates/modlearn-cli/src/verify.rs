@@ -1,0 +1,269 @@
+//! `modlearn verify`: the exact analysis of a deterministic controller
+//! (SPEC section 12, `modlearn-verify`).
+
+use crate::output::write_atomic;
+use crate::policy::{load_policy, load_rules, rules_world_defaults};
+use crate::setup::WorldArgs;
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use modlearn_sim::World;
+use modlearn_verify::{Analysis, Deterministic, Options, Problem, verify};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+/// Flags of `modlearn verify`.
+#[derive(Args, Debug)]
+pub struct VerifyArgs {
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// The deterministic controller: hand-fast, hand-shape, rules:FILE (a rule
+    /// file, docs/rules.md), policy:FILE or greedy:FILE (a learned policy,
+    /// taken as its argmax θ; one table per module for DGAPS and Q-learning)
+    #[arg(long, default_value = "hand-fast")]
+    pub controller: String,
+    /// Stop with an error beyond this many turn-boundary states (about 2 KB of
+    /// memory each with the turn transitions, more for per-module tables)
+    #[arg(long, default_value_t = 2_000_000)]
+    pub max_states: usize,
+    /// Skip the worst case (the adversary's graph; for per-module tables it
+    /// holds which module is where, N! times larger)
+    #[arg(long)]
+    pub no_worst_case: bool,
+    /// Write a witness trace (SPEC section 11) here: a shortest schedule into
+    /// a stall and once around its cycle, or, without a stall, into the
+    /// worst-case cycle and once around it; `modlearn show --trace FILE` renders it
+    #[arg(long, value_name = "FILE")]
+    pub witness: Option<PathBuf>,
+    /// Print the result as one JSON object
+    #[arg(long)]
+    pub json: bool,
+    /// No progress bar
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Builds the deterministic controller named `name` for `world`.
+fn deterministic(name: &str, world: &World) -> Result<Deterministic> {
+    let cfg = world.config();
+    if let Some(path) = name.strip_prefix("rules:") {
+        let set = load_rules(Path::new(path))?;
+        return Ok(Deterministic::shared(set.table(cfg.observation)));
+    }
+    if let Some(path) = name.strip_prefix("policy:").or_else(|| name.strip_prefix("greedy:")) {
+        let policy = load_policy(Path::new(path))?;
+        return Deterministic::from_policy(&policy).with_context(|| format!("cannot analyse {path}"));
+    }
+    match name {
+        "hand-fast" => Ok(Deterministic::shared(modlearn_gaits::hand_fast(cfg.motion, cfg.observation))),
+        "hand-shape" => Ok(Deterministic::shared(modlearn_gaits::hand_shape(cfg.motion, cfg.observation))),
+        "random" => bail!(
+            "`random` is stochastic: the exact analysis needs a deterministic controller (rules, or a policy's argmax)"
+        ),
+        other => bail!(
+            "unknown controller `{other}` (expected one of: hand-fast, hand-shape, rules:FILE, policy:FILE, greedy:FILE)"
+        ),
+    }
+}
+
+pub fn main(args: VerifyArgs) -> Result<()> {
+    let mut world_args = args.world.clone();
+    rules_world_defaults(&args.controller, &mut world_args)?;
+    // A policy's analysis defaults to the world it was trained in.
+    if let Some(path) = args.controller.strip_prefix("policy:").or_else(|| args.controller.strip_prefix("greedy:")) {
+        let policy = load_policy(Path::new(path))?;
+        world_args.observation = world_args.observation.or(Some(policy.observation));
+        if let Some(t) = policy.trained_in {
+            world_args.motion = world_args.motion.or(Some(t.motion));
+        }
+        if policy.per_module() && world_args.scenario.is_none() {
+            world_args.modules = world_args.modules.or(Some(policy.modules));
+        }
+    }
+    let resolved = world_args.resolve()?;
+    let world = resolved.world()?;
+    let controller = deterministic(&args.controller, &world)?;
+    let problem = Problem {
+        config: resolved.config,
+        obstacles: &resolved.obstacles,
+        start: world.start_cells(),
+        controller: &controller,
+    };
+    let options =
+        Options { max_states: args.max_states, worst_case: !args.no_worst_case, witness: args.witness.is_some() };
+    let bar = ProgressBar::new(0);
+    if args.quiet || !std::io::stderr().is_terminal() {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} {msg} [{bar:30}] {human_pos}/{human_len} turn states")
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    let started = std::time::Instant::now();
+    let result = verify(&problem, &options, &mut |p| {
+        bar.set_message(p.stage);
+        bar.set_length(p.known);
+        bar.set_position(p.done);
+    });
+    bar.finish_and_clear();
+    let analysis = result.map_err(|e| anyhow::anyhow!("{e}"))?;
+    let wall = started.elapsed().as_secs_f64();
+    if let Some(path) = &args.witness {
+        match &analysis.witness {
+            Some(w) => write_atomic(path, w.trace.as_bytes())?,
+            None => bail!(
+                "no witness to write to {}: {}",
+                path.display(),
+                analysis.witness_note.as_deref().unwrap_or("no stall, and the worst case was skipped")
+            ),
+        }
+    }
+    if args.json {
+        println!("{}", json(&args, &resolved, &analysis, wall));
+    } else {
+        print!("{}", text(&args, &resolved, &analysis, wall));
+    }
+    Ok(())
+}
+
+fn json(args: &VerifyArgs, resolved: &crate::setup::Resolved, a: &Analysis, wall: f64) -> serde_json::Value {
+    let c = &resolved.config;
+    serde_json::json!({
+        "controller": args.controller,
+        "modules": a.modules,
+        "turns": a.turns,
+        "motion": c.motion.name(),
+        "order": a.order.name(),
+        "observation": c.observation.name(),
+        "ground": c.ground.name(),
+        "per_module": a.per_module,
+        "states": a.states,
+        "shapes": a.shapes,
+        "intra_states": a.intra_states,
+        "starts": a.starts,
+        "expected_reward": a.expected_reward,
+        "percent_of_t": a.percent_of_t,
+        "asymptotic_speed": a.asymptotic_speed,
+        "classes": a.speeds.iter().map(|s| serde_json::json!({
+            "speed": s.speed,
+            "classes": s.classes,
+            "states": s.states,
+            "probability_at_t": s.probability_at_t,
+            "probability": s.probability,
+            "stall": s.stall,
+        })).collect::<Vec<_>>(),
+        "unsettled": a.unsettled,
+        "stall": a.stall,
+        "stall_probability": a.stall_probability,
+        "worst_case_speed": a.worst_case.map(|w| w.speed),
+        "worst_case_cycle_turns": a.worst_case.map(|w| w.cycle_turns),
+        "worst_case_states": a.worst_case.map(|w| w.states),
+        "witness": a.witness.as_ref().map(|w| serde_json::json!({
+            "kind": w.kind.name(),
+            "file": args.witness.as_ref().map(|p| p.display().to_string()),
+            "prefix_turns": w.prefix_turns,
+            "cycle_turns": w.cycle_turns,
+            "cycle_displacement": w.cycle_displacement,
+        })),
+        "wall_seconds": wall,
+    })
+}
+
+fn text(args: &VerifyArgs, resolved: &crate::setup::Resolved, a: &Analysis, wall: f64) -> String {
+    use std::fmt::Write as _;
+    let c = &resolved.config;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "verify `{}`: {} modules, {} motion, {} order, T = {}, {} observations, {} ground{}",
+        args.controller,
+        a.modules,
+        c.motion,
+        a.order,
+        a.turns,
+        c.observation,
+        c.ground,
+        if a.per_module { ", one table per module" } else { "" }
+    );
+    let _ = writeln!(
+        s,
+        "  states      {} at turn boundaries, {} shapes, {} start{}{}",
+        a.states,
+        a.shapes,
+        a.starts,
+        if a.starts == 1 { "" } else { "s" },
+        if a.intra_states > 0 {
+            format!(", {} (shape, acted set) states visited", a.intra_states)
+        } else {
+            String::new()
+        }
+    );
+    let _ = writeln!(s, "  E[R]        {:.6} ({:.3}% of T), exact", a.expected_reward, a.percent_of_t);
+    let classes: usize = a.speeds.iter().map(|g| g.classes).sum();
+    let _ = writeln!(
+        s,
+        "  long run    {:.6} columns/turn expected; {classes} recurrent class{}:",
+        a.asymptotic_speed,
+        if classes == 1 { "" } else { "es" }
+    );
+    for g in &a.speeds {
+        let _ = writeln!(
+            s,
+            "              speed {:.6}{}: {} class{} ({} states), probability {:.6} (in it after T turns: {:.6})",
+            g.speed,
+            if g.stall { " (STALL)" } else { "" },
+            g.classes,
+            if g.classes == 1 { "" } else { "es" },
+            g.states,
+            g.probability,
+            g.probability_at_t
+        );
+    }
+    if a.unsettled > 1e-9 {
+        let _ = writeln!(
+            s,
+            "              ({:.2e} of the probability was still outside every class when these were taken)",
+            a.unsettled
+        );
+    }
+    if a.stall {
+        let _ = writeln!(
+            s,
+            "  stall       YES: reachable; in a stall after T turns with probability {:.6}",
+            a.stall_probability
+        );
+    } else {
+        let _ = writeln!(s, "  stall       none: no reachable recurrent class has speed 0");
+    }
+    match a.worst_case {
+        Some(w) => {
+            let _ = writeln!(
+                s,
+                "  worst case  {:.6} columns/turn under an adversarial turn order (a cycle of {} turn{}; {} states)",
+                w.speed,
+                w.cycle_turns,
+                if w.cycle_turns == 1 { "" } else { "s" },
+                w.states
+            );
+        }
+        None => {
+            let _ = writeln!(s, "  worst case  not computed (--no-worst-case)");
+        }
+    }
+    if let (Some(w), Some(path)) = (&a.witness, &args.witness) {
+        let _ = writeln!(
+            s,
+            "  witness     {} ({}: {} turn{} into the cycle, {} around it, net displacement {}); render it with `modlearn show --trace {} --svg OUT.svg`",
+            path.display(),
+            w.kind.name(),
+            w.prefix_turns,
+            if w.prefix_turns == 1 { "" } else { "s" },
+            w.cycle_turns,
+            w.cycle_displacement,
+            path.display()
+        );
+    }
+    let _ = writeln!(s, "  time        {wall:.2} s");
+    s
+}
