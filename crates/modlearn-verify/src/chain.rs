@@ -11,7 +11,7 @@
 //! reaches it with (the adversary's edge).
 
 use crate::VerifyError;
-use crate::physics::{Physics, ShapeId, nibble, permute_labels, permute_mask};
+use crate::physics::{Physics, ShapeId, nibble};
 use rustc_hash::FxHashMap;
 
 /// A state inside a turn, packed: shape (bits 0–31), acted set (32–47), labels (48–111).
@@ -78,7 +78,6 @@ pub(crate) fn explore(
     max_states: usize,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<TurnGraph, VerifyError> {
-    let full: u32 = (1u32 << n) - 1;
     let mut boundary: FxHashMap<u128, u32> = FxHashMap::default();
     let mut g = TurnGraph {
         keys: Vec::new(),
@@ -99,52 +98,22 @@ pub(crate) fn explore(
         }
         g.starts.push(id);
     }
-    // One layer of a turn: the states with `k` modules acted, their
-    // probability and smallest Σx change so far.
-    let mut index: FxHashMap<u128, u32> = FxHashMap::default();
-    let mut layer: Vec<(u128, f64, i32)> = Vec::new();
-    let mut next: Vec<(u128, f64, i32)> = Vec::new();
+    let mut turns = TurnScratch::new(n);
+    let mut ends: Vec<(u128, f64, i32)> = Vec::new();
     let mut visited: u64 = 0;
     let mut b = 0;
     while b < g.keys.len() {
         if b % 1024 == 0 {
             progress(Progress { stage: "exploring", done: b as u64, known: g.keys.len() as u64, states: visited });
         }
-        layer.clear();
-        layer.push((g.keys[b], 1.0, 0));
-        let mut expected = 0.0;
-        for k in 0..n {
-            index.clear();
-            next.clear();
-            let share = 1.0 / (n - k) as f64;
-            for &(key, p, m) in &layer {
-                let (shape, acted, labels) = unpack(key);
-                let q = p * share;
-                let mut free = full & !acted;
-                while free != 0 {
-                    let j = free.trailing_zeros() as usize;
-                    free &= free - 1;
-                    let table = if labeled { nibble(labels, j) } else { 0 };
-                    let o = physics.outcome(shape, j, table)?;
-                    let acted2 = if k + 1 == n { 0 } else { permute_mask(acted | 1 << j, o.perm) };
-                    let labels2 = if labeled { permute_labels(labels, o.perm, n) } else { 0 };
-                    let key2 = pack(o.shape, acted2, labels2);
-                    let fresh = next.len() as u32;
-                    let slot = *index.entry(key2).or_insert(fresh) as usize;
-                    if slot == next.len() {
-                        next.push((key2, q, m + o.dsum));
-                    } else {
-                        let e = &mut next[slot];
-                        e.1 += q;
-                        e.2 = e.2.min(m + o.dsum);
-                    }
-                    expected += q * o.dsum as f64;
-                }
-            }
-            visited += next.len() as u64;
-            std::mem::swap(&mut layer, &mut next);
-        }
-        for &(key2, p, m) in &layer {
+        let (shape, _, labels) = unpack(g.keys[b]);
+        let (expected, count) = if labeled {
+            turns.labeled(physics, shape, labels, &mut ends)?
+        } else {
+            turns.shared(physics, shape, &mut ends)?
+        };
+        visited += count;
+        for &(key2, p, m) in &ends {
             let fresh = g.keys.len() as u32;
             let target = *boundary.entry(key2).or_insert(fresh);
             if target == fresh {
@@ -164,6 +133,177 @@ pub(crate) fn explore(
     g.intra_states = visited as usize;
     progress(Progress { stage: "exploring", done: b as u64, known: g.keys.len() as u64, states: visited });
     Ok(g)
+}
+
+/// Reusable buffers for the turns of [`explore`].
+struct TurnScratch {
+    n: usize,
+    full: u32,
+    /// Shared tables: per acted set, the (shape, probability, smallest Σx change) of this layer and the next.
+    buckets: Vec<Vec<(ShapeId, f64, i32)>>,
+    next_buckets: Vec<Vec<(ShapeId, f64, i32)>>,
+    masks: Vec<u32>,
+    next_masks: Vec<u32>,
+    /// Per-module tables: the layer as a list, with an index by key.
+    index: FxHashMap<u128, u32>,
+    layer: Vec<(u128, f64, i32)>,
+    next: Vec<(u128, f64, i32)>,
+}
+
+impl TurnScratch {
+    fn new(n: usize) -> TurnScratch {
+        TurnScratch {
+            n,
+            full: (1u32 << n) - 1,
+            buckets: vec![Vec::new(); 1 << n],
+            next_buckets: vec![Vec::new(); 1 << n],
+            masks: Vec::new(),
+            next_masks: Vec::new(),
+            index: FxHashMap::default(),
+            layer: Vec::new(),
+            next: Vec::new(),
+        }
+    }
+
+    /// One random-order turn from `shape` with one shared table: the turn's
+    /// end states (their probability and smallest Σx change) into `ends`;
+    /// returns the expected Σx change and the number of states visited.
+    ///
+    /// The states of a layer are kept per acted set, each a short list of
+    /// shapes, so that no hashing is needed.
+    fn shared(
+        &mut self,
+        physics: &mut Physics<'_>,
+        shape: ShapeId,
+        ends: &mut Vec<(u128, f64, i32)>,
+    ) -> Result<(f64, u64), VerifyError> {
+        let n = self.n;
+        ends.clear();
+        self.masks.clear();
+        self.masks.push(0);
+        self.buckets[0].clear();
+        self.buckets[0].push((shape, 1.0, 0));
+        let mut expected = 0.0;
+        let mut visited = 0u64;
+        for k in 0..n {
+            let share = 1.0 / (n - k) as f64;
+            let last = k + 1 == n;
+            self.next_masks.clear();
+            for mi in 0..self.masks.len() {
+                let acted = self.masks[mi];
+                let entries = std::mem::take(&mut self.buckets[acted as usize]);
+                for &(shape, p, m) in &entries {
+                    let q = p * share;
+                    let outcomes = physics.outcomes_of(shape)?;
+                    let mut free = self.full & !acted;
+                    let mut dsum_total = 0i32;
+                    while free != 0 {
+                        let j = free.trailing_zeros() as usize;
+                        free &= free - 1;
+                        let o = outcomes[j];
+                        let low = m + o.dsum;
+                        dsum_total += o.dsum;
+                        if last {
+                            ends.push((pack(o.shape, 0, 0), q, low));
+                            continue;
+                        }
+                        let acted2 = o.move_mask(acted | 1 << j);
+                        let bucket = &mut self.next_buckets[acted2 as usize];
+                        if bucket.is_empty() {
+                            self.next_masks.push(acted2);
+                        }
+                        match bucket.iter_mut().find(|e| e.0 == o.shape) {
+                            Some(e) => {
+                                e.1 += q;
+                                e.2 = e.2.min(low);
+                            }
+                            None => bucket.push((o.shape, q, low)),
+                        }
+                    }
+                    expected += q * dsum_total as f64;
+                }
+                visited += entries.len() as u64;
+                // Hand the emptied list back, keeping its capacity.
+                let mut entries = entries;
+                entries.clear();
+                self.buckets[acted as usize] = entries;
+            }
+            std::mem::swap(&mut self.buckets, &mut self.next_buckets);
+            std::mem::swap(&mut self.masks, &mut self.next_masks);
+        }
+        // The last layer's states, merged by shape (in order of first appearance).
+        merge_ends(ends);
+        visited += ends.len() as u64;
+        Ok((expected, visited))
+    }
+
+    /// One random-order turn with one table per module (labels: the module
+    /// on each cell), as [`TurnScratch::shared`].
+    fn labeled(
+        &mut self,
+        physics: &mut Physics<'_>,
+        shape: ShapeId,
+        labels: u64,
+        ends: &mut Vec<(u128, f64, i32)>,
+    ) -> Result<(f64, u64), VerifyError> {
+        let n = self.n;
+        self.layer.clear();
+        self.layer.push((pack(shape, 0, labels), 1.0, 0));
+        let mut expected = 0.0;
+        let mut visited = 0u64;
+        for k in 0..n {
+            self.index.clear();
+            self.next.clear();
+            let share = 1.0 / (n - k) as f64;
+            for &(key, p, m) in &self.layer {
+                let (shape, acted, labels) = unpack(key);
+                let q = p * share;
+                let mut free = self.full & !acted;
+                while free != 0 {
+                    let j = free.trailing_zeros() as usize;
+                    free &= free - 1;
+                    let o = physics.outcome(shape, j, nibble(labels, j))?;
+                    let acted2 = if k + 1 == n { 0 } else { o.move_mask(acted | 1 << j) };
+                    let key2 = pack(o.shape, acted2, o.move_labels(labels));
+                    let fresh = self.next.len() as u32;
+                    let slot = *self.index.entry(key2).or_insert(fresh) as usize;
+                    if slot == self.next.len() {
+                        self.next.push((key2, q, m + o.dsum));
+                    } else {
+                        let e = &mut self.next[slot];
+                        e.1 += q;
+                        e.2 = e.2.min(m + o.dsum);
+                    }
+                    expected += q * o.dsum as f64;
+                }
+            }
+            visited += self.next.len() as u64;
+            std::mem::swap(&mut self.layer, &mut self.next);
+        }
+        ends.clear();
+        ends.extend_from_slice(&self.layer);
+        Ok((expected, visited))
+    }
+}
+
+/// Merges entries of equal key (summing probabilities, keeping the smallest
+/// Σx change), keeping the order in which keys first appear.
+fn merge_ends(ends: &mut Vec<(u128, f64, i32)>) {
+    let mut order: Vec<usize> = (0..ends.len()).collect();
+    order.sort_by_key(|&i| (ends[i].0, i));
+    let mut merged: Vec<(usize, (u128, f64, i32))> = Vec::with_capacity(ends.len());
+    for i in order {
+        match merged.last_mut() {
+            Some((_, last)) if last.0 == ends[i].0 => {
+                last.1 += ends[i].1;
+                last.2 = last.2.min(ends[i].2);
+            }
+            _ => merged.push((i, ends[i])),
+        }
+    }
+    merged.sort_by_key(|&(first, _)| first);
+    ends.clear();
+    ends.extend(merged.into_iter().map(|(_, e)| e));
 }
 
 /// The exact expected change of `Σ x` over `turns` turns from the uniform

@@ -12,7 +12,7 @@
 
 use crate::VerifyError;
 use crate::chain::Progress;
-use crate::physics::{Physics, ShapeId, nibble, permute_labels};
+use crate::physics::{Physics, ShapeId, nibble};
 use rustc_hash::FxHashMap;
 
 /// A turn-boundary state: (shape | labels << 32, tables).
@@ -60,7 +60,7 @@ pub(crate) fn turn(physics: &mut Physics<'_>, n: usize, k: Key, per_module: bool
         let j = (0..n).find(|&j| nibble(labels, j) == rank).expect("every rank is on some cell");
         let table = if per_module { nibble(tables, rank) } else { 0 };
         let o = physics.outcome(shape, j, table)?;
-        labels = permute_labels(labels, o.perm, n);
+        labels = o.move_labels(labels);
         shape = o.shape;
         dsum += o.dsum;
     }

@@ -25,46 +25,66 @@ pub(crate) struct Outcome {
     pub shape: ShapeId,
     /// The change of `Σ x` (so of `N · X`).
     pub dsum: i32,
-    /// Nibble `j`: the index in the new shape of the old shape's cell `j`.
-    pub perm: u64,
+    /// The mover's cell index before and after. Only the mover changes its
+    /// place in the sorted order (a fall and the shift to `x = 0` move every
+    /// cell alike), so the other cells keep their order around it.
+    pub from: u8,
+    /// See `from`.
+    pub to: u8,
 }
 
-/// The identity renumbering.
+impl Outcome {
+    /// The index in the new shape of the old shape's cell `k`.
+    #[inline]
+    pub fn new_index(&self, k: usize) -> usize {
+        let (a, b) = (self.from as usize, self.to as usize);
+        if k == a {
+            b
+        } else if a < b && k > a && k <= b {
+            k - 1
+        } else if b < a && k >= b && k < a {
+            k + 1
+        } else {
+            k
+        }
+    }
+
+    /// Moves bit `from` of `mask` to `to`, the bits between shifting by one.
+    #[inline]
+    pub fn move_mask(&self, mask: u32) -> u32 {
+        move_field(mask as u64, self.from as u32, self.to as u32, 1) as u32
+    }
+
+    /// Moves nibble `from` of `labels` to `to`, the nibbles between shifting by one.
+    #[inline]
+    pub fn move_labels(&self, labels: u64) -> u64 {
+        move_field(labels, self.from as u32, self.to as u32, 4)
+    }
+}
+
+/// Moves field `a` (of `width` bits) of `v` to place `b`, shifting the fields between.
+#[inline]
+fn move_field(v: u64, a: u32, b: u32, width: u32) -> u64 {
+    if a == b {
+        return v;
+    }
+    let field = |i: u32| if i >= 64 / width { u64::MAX } else { (1u64 << (i * width)) - 1 };
+    let item = (v >> (a * width)) & ((1u64 << width) - 1);
+    let (lo, hi) = (a.min(b), a.max(b));
+    let below = v & field(lo);
+    let above = v & !field(hi + 1);
+    let between = (v & field(hi + 1) & !field(lo)) & !(((1u64 << width) - 1) << (a * width));
+    let shifted = if a < b { between >> width } else { between << width };
+    below | above | shifted | item << (b * width)
+}
+
+/// The identity permutation of 16 nibbles.
 pub(crate) const IDENTITY: u64 = 0xFEDC_BA98_7654_3210;
 
 /// Nibble `i` of `v`.
 #[inline]
 pub(crate) fn nibble(v: u64, i: usize) -> usize {
     ((v >> (4 * i)) & 0xF) as usize
-}
-
-/// Moves every set bit `j` of `mask` to bit `perm[j]`.
-#[inline]
-pub(crate) fn permute_mask(mask: u32, perm: u64) -> u32 {
-    if perm == IDENTITY {
-        return mask;
-    }
-    let mut out = 0;
-    let mut m = mask;
-    while m != 0 {
-        let j = m.trailing_zeros() as usize;
-        out |= 1 << nibble(perm, j);
-        m &= m - 1;
-    }
-    out
-}
-
-/// Moves every nibble `j` of `labels` (of `n`) to nibble `perm[j]`.
-#[inline]
-pub(crate) fn permute_labels(labels: u64, perm: u64, n: usize) -> u64 {
-    if perm == IDENTITY {
-        return labels;
-    }
-    let mut out = 0;
-    for j in 0..n {
-        out |= (nibble(labels, j) as u64) << (4 * nibble(perm, j));
-    }
-    out
 }
 
 /// Cells ↔ 16-byte keys.
@@ -165,6 +185,17 @@ impl<'c> Physics<'c> {
         Ok(self.outcomes[first as usize + j * self.controller.table_count() + table])
     }
 
+    /// The outcomes of every cell of shape `s` (`n × tables`, cell-major).
+    #[inline]
+    pub fn outcomes_of(&mut self, s: ShapeId) -> Result<&[Outcome], VerifyError> {
+        let mut first = self.first[s as usize];
+        if first == u32::MAX {
+            first = self.expand(s)?;
+        }
+        let len = self.n * self.controller.table_count();
+        Ok(&self.outcomes[first as usize..first as usize + len])
+    }
+
     /// Runs the simulator on shape `s`: every module's action by every table and its outcome.
     #[cold]
     fn expand(&mut self, s: ShapeId) -> Result<u32, VerifyError> {
@@ -198,16 +229,15 @@ impl<'c> Physics<'c> {
                         order.push(((x << 4 | y) as u8, i));
                     }
                     order.sort_unstable();
-                    let mut perm = 0u64;
-                    for (rank, &(_, i)) in order.iter().enumerate() {
-                        perm |= (rank as u64) << (4 * i);
-                    }
+                    let to = order.iter().position(|&(_, i)| i == j).expect("the mover is in the shape");
                     let bytes: Vec<u8> = order.iter().map(|&(b, _)| b).collect();
                     let shape = self.intern(pack(&bytes));
                     world.reset_to(&cells).map_err(|e| VerifyError::Simulator(e.to_string()))?;
-                    Outcome { shape, dsum, perm }
+                    let outcome = Outcome { shape, dsum, from: j as u8, to: to as u8 };
+                    debug_assert!(order.iter().enumerate().all(|(rank, &(_, i))| outcome.new_index(i) == rank));
+                    outcome
                 } else {
-                    Outcome { shape: s, dsum: 0, perm: IDENTITY }
+                    Outcome { shape: s, dsum: 0, from: j as u8, to: j as u8 }
                 };
                 self.outcomes.push(outcome);
                 done.push((j, action, outcome));
@@ -231,12 +261,27 @@ mod tests {
     }
 
     #[test]
-    fn permutations_move_bits_and_nibbles() {
-        // perm: 0 → 2, 1 → 0, 2 → 1.
-        let perm = 0x102;
-        assert_eq!(permute_mask(0b001, perm), 0b100);
-        assert_eq!(permute_mask(0b110, perm), 0b011);
-        assert_eq!(permute_labels(0x210, perm, 3), 0x021);
-        assert_eq!(permute_mask(0b101, IDENTITY), 0b101);
+    fn moving_one_field_shifts_the_ones_between() {
+        // Cell 0 moves to place 2: cells 1 and 2 step down.
+        let o = Outcome { shape: 0, dsum: 0, from: 0, to: 2 };
+        assert_eq!((o.new_index(0), o.new_index(1), o.new_index(2), o.new_index(3)), (2, 0, 1, 3));
+        assert_eq!(o.move_mask(0b0001), 0b0100);
+        assert_eq!(o.move_mask(0b1110), 0b1011);
+        assert_eq!(o.move_labels(0x3210), 0x3021);
+        // Cell 3 moves to place 1: cells 1 and 2 step up.
+        let o = Outcome { shape: 0, dsum: 0, from: 3, to: 1 };
+        assert_eq!(o.move_mask(0b1000), 0b0010);
+        assert_eq!(o.move_labels(0x3210), 0x2130);
+        // Every move agrees with the index map, for 16 fields too.
+        for (a, b) in [(0u8, 15u8), (15, 0), (7, 9), (9, 7), (4, 4)] {
+            let o = Outcome { shape: 0, dsum: 0, from: a, to: b };
+            let labels = IDENTITY;
+            let moved = o.move_labels(labels);
+            for k in 0..16 {
+                assert_eq!(nibble(moved, o.new_index(k)), k, "{a} → {b}, field {k}");
+            }
+            let m = o.move_mask(0xFFFF ^ (1 << a));
+            assert_eq!(m, 0xFFFF ^ (1 << b));
+        }
     }
 }

@@ -6,7 +6,7 @@
 use crate::VerifyError;
 use crate::chain::{self, TurnGraph};
 use crate::controller::Deterministic;
-use crate::physics::{Physics, ShapeId, nibble, permute_labels, permute_mask};
+use crate::physics::{Physics, ShapeId, nibble};
 use modlearn_sim::{
     ActionEvent, EpisodeOutcome, ModuleId, ModuleOrder, Observer, Pos, TraceWriter, World, WorldConfig,
 };
@@ -125,8 +125,8 @@ pub(crate) fn turn_cells(
                 free &= free - 1;
                 let table = if self.labeled { nibble(labels, j) } else { 0 };
                 let o = self.physics.outcome(shape, j, table)?;
-                let acted2 = permute_mask(acted | 1 << j, o.perm);
-                let labels2 = if self.labeled { permute_labels(labels, o.perm, self.n) } else { 0 };
+                let acted2 = o.move_mask(acted | 1 << j);
+                let labels2 = if self.labeled { o.move_labels(labels) } else { 0 };
                 self.path.push(j);
                 if self.go(o.shape, acted2, labels2, cum + o.dsum)? {
                     return Ok(true);
@@ -165,8 +165,8 @@ pub(crate) fn turn_options(
                 free &= free - 1;
                 let table = if labeled { nibble(labels, j) } else { 0 };
                 let o = physics.outcome(shape, j, table)?;
-                let acted2 = if k + 1 == n { 0 } else { permute_mask(acted | 1 << j, o.perm) };
-                let labels2 = if labeled { permute_labels(labels, o.perm, n) } else { 0 };
+                let acted2 = if k + 1 == n { 0 } else { o.move_mask(acted | 1 << j) };
+                let labels2 = if labeled { o.move_labels(labels) } else { 0 };
                 let key2 = chain::pack(o.shape, acted2, labels2);
                 let entry = next.entry(key2).or_insert_with(|| {
                     next_order.push(key2);
@@ -274,10 +274,10 @@ pub(crate) fn schedules(
             let o = physics.outcome(shape, j, table)?;
             let mut moved = vec![0u32; n];
             for (k, &id) in ids.iter().enumerate() {
-                moved[nibble(o.perm, k)] = id;
+                moved[o.new_index(k)] = id;
             }
             ids = moved;
-            labels = if labeled { permute_labels(labels, o.perm, n) } else { 0 };
+            labels = if labeled { o.move_labels(labels) } else { 0 };
             shape = o.shape;
         }
         out.push(order);
