@@ -289,11 +289,17 @@ fn random_order(
     let (expected_reward, percent_of_t) = ctx.finish(total);
     progress(Progress { stage: "recurrent classes", done: 0, known: 1, states: g.len() as u64 });
     let (classes, class_of) = classes::recurrent_classes(g);
-    // Long-run probabilities: keep propagating until (almost) all mass is in classes.
+    // Long-run probabilities: a finite chain ends in some recurrent class
+    // with probability 1, so with classes of one speed only there is nothing
+    // to split; else keep propagating (within a work budget) until (almost)
+    // all mass is in classes.
+    let speeds: Vec<f64> = classes.iter().map(|c| c.speed_sum / n as f64).collect();
+    let one_speed = speeds.iter().all(|&v| (v - speeds[0]).abs() < 1e-12);
     let mut p = at_t.clone();
     let mut unsettled = transient_mass(&p, &class_of);
+    let budget = (400_000_000 / (g.target.len() + g.len()).max(1)).min(100_000);
     let mut rounds = 0;
-    while unsettled > 1e-12 && rounds < 20_000 {
+    while !one_speed && unsettled > 1e-12 && rounds < budget {
         p = step(g, &p);
         unsettled = transient_mass(&p, &class_of);
         rounds += 1;
@@ -306,7 +312,6 @@ fn random_order(
             mass[class_of[b] as usize] += p[b];
         }
     }
-    let speeds: Vec<f64> = classes.iter().map(|c| c.speed_sum / n as f64).collect();
     let mut groups: Vec<SpeedGroup> = Vec::new();
     for (i, c) in classes.iter().enumerate() {
         let speed = speeds[i];
@@ -328,11 +333,18 @@ fn random_order(
             }),
         }
     }
+    if one_speed {
+        // All the mass ends in the one group.
+        for gr in &mut groups {
+            gr.probability = 1.0;
+        }
+        unsettled = 0.0;
+    }
     groups.sort_by(|a, b| b.speed.total_cmp(&a.speed));
     let stall_classes: Vec<usize> = (0..classes.len()).filter(|&i| speeds[i].abs() < ZERO_SPEED).collect();
     let stall = !stall_classes.is_empty();
-    let stall_probability = stall_classes.iter().map(|&i| mass_t[i]).sum();
-    let asymptotic_speed = (0..classes.len()).map(|i| mass[i] * speeds[i]).sum();
+    let stall_probability = 0.0 + stall_classes.iter().map(|&i| mass_t[i]).sum::<f64>();
+    let asymptotic_speed = if one_speed { speeds[0] } else { (0..classes.len()).map(|i| mass[i] * speeds[i]).sum() };
     let mut analysis = Analysis {
         modules: n,
         turns: ctx.config.turns,
