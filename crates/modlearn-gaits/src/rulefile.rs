@@ -405,6 +405,25 @@ mod tests {
     }
 
     #[test]
+    fn the_documented_example_reads() {
+        let text = "// hand-fast, free motion (comments start with //)\nmotion = free\n\n?..\nx↗?   // front of a pair: step up so the pair becomes a column\n???\n\n???   ??.   ???\n?→.   ?@x NE   ?↘x\n???   ???   ??.\n";
+        let set = parse(text).unwrap();
+        let actions: Vec<Action> = set.rules.iter().map(|r| r.action).collect();
+        assert_eq!(actions, [Action::NE, Action::E, Action::NE, Action::SE]);
+        assert_eq!(set.rules[3].pattern, Pattern::parse("??? / ?@x / ??.").unwrap());
+        assert!(parse("").unwrap().rules.is_empty());
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn any_text_reads_or_fails_cleanly(text in "[.ox#?@↗→·NE =/:1\n ]{0,80}") {
+            if let Err(e) = parse(&text) {
+                proptest::prop_assert!(e.line >= 1 && e.column >= 1);
+            }
+        }
+    }
+
+    #[test]
     fn nothing_panics_on_odd_text() {
         for text in ["", "\n\n", "//", "= =", "x", "...\n...\n...", "↑↑↑\n↑↑↑\n↑↑↑", "@@@\n@@@ N\n@@@", "1:\n"]
         {

@@ -129,10 +129,9 @@ pub(crate) fn min_mean_cycle(g: &Csr<'_>, weight: &[i32]) -> Option<MeanCycle> {
 /// Quadrat 1998): every node keeps one out-edge (the policy), the policy's
 /// cycles give each node a mean `η` and a potential `x`, and an edge that
 /// lowers `η`, or at equal `η` lowers `x`, replaces the policy's edge until
-/// none does. Means are compared as exact fractions.
+/// none does. Means are kept as reduced fractions and compared exactly.
 fn howard(g: &Csr<'_>, weight: &[i32], nodes: &[u32], comp: &[u32], c: u32) -> MeanCycle {
-    use rustc_hash::FxHashMap;
-    let local: FxHashMap<u32, usize> = nodes.iter().enumerate().map(|(i, &u)| (u, i)).collect();
+    let local: rustc_hash::FxHashMap<u32, usize> = nodes.iter().enumerate().map(|(i, &u)| (u, i)).collect();
     let m = nodes.len();
     // Out-edges inside the component, per local node: (local head, weight, global edge).
     let mut out: Vec<Vec<(usize, i64, u32)>> = vec![Vec::new(); m];
@@ -145,18 +144,55 @@ fn howard(g: &Csr<'_>, weight: &[i32], nodes: &[u32], comp: &[u32], c: u32) -> M
         }
     }
     // Start from the lightest edge out of every node.
-    let mut policy: Vec<usize> = out
+    let policy = out
         .iter()
         .map(|edges| {
             (0..edges.len()).min_by_key(|&k| edges[k].1).expect("every node of a cyclic component has an edge")
         })
         .collect();
-    let mut eta_num = vec![0i64; m];
-    let mut eta_den = vec![1i64; m];
-    let mut x = vec![0f64; m];
-    let mut best: Option<MeanCycle> = None;
-    for _round in 0..10_000 {
-        // Evaluate the policy: its cycles give η; potentials x run back along its tree.
+    let mut h = Howard { nodes, out, policy, eta: vec![(0, 1); m], x: vec![0.0; m], best: None };
+    for _round in 0..100_000 {
+        h.evaluate();
+        if !h.improve() {
+            break;
+        }
+    }
+    h.best.expect("a cyclic component has a policy cycle")
+}
+
+/// The state of Howard's algorithm on one component (local node numbers).
+struct Howard<'a> {
+    nodes: &'a [u32],
+    out: Vec<Vec<(usize, i64, u32)>>,
+    policy: Vec<usize>,
+    /// Each node's cycle mean as a reduced fraction (numerator, denominator > 0).
+    eta: Vec<(i64, i64)>,
+    x: Vec<f64>,
+    best: Option<MeanCycle>,
+}
+
+fn reduced(num: i64, den: i64) -> (i64, i64) {
+    let g = gcd(num.unsigned_abs(), den.unsigned_abs()).max(1) as i64;
+    (num / g, den / g)
+}
+
+fn gcd(a: u64, b: u64) -> u64 {
+    if b == 0 { a } else { gcd(b, a % b) }
+}
+
+fn lower(a: (i64, i64), b: (i64, i64)) -> bool {
+    (a.0 as i128) * (b.1 as i128) < (b.0 as i128) * (a.1 as i128)
+}
+
+impl Howard<'_> {
+    fn next(&self, u: usize) -> (usize, i64, u32) {
+        self.out[u][self.policy[u]]
+    }
+
+    /// The policy's cycles give η (and a candidate best cycle); potentials `x`
+    /// run back along the policy's tree from each cycle.
+    fn evaluate(&mut self) {
+        let m = self.out.len();
         let mut state = vec![0u8; m]; // 0 unseen, 1 on the current walk, 2 evaluated
         let mut walk: Vec<usize> = Vec::new();
         for s in 0..m {
@@ -168,31 +204,12 @@ fn howard(g: &Csr<'_>, weight: &[i32], nodes: &[u32], comp: &[u32], c: u32) -> M
             while state[u] == 0 {
                 state[u] = 1;
                 walk.push(u);
-                u = out[u][policy[u]].0;
+                u = self.next(u).0;
             }
             let tail_end = if state[u] == 1 {
                 let pos = walk.iter().position(|&w| w == u).expect("u is on the walk");
-                let cyc = &walk[pos..];
-                let total: i64 = cyc.iter().map(|&w| out[w][policy[w]].1).sum();
-                let len = cyc.len() as i64;
-                let cycle = MeanCycle {
-                    nodes: cyc.iter().map(|&w| nodes[w]).collect(),
-                    edges: cyc.iter().map(|&w| out[w][policy[w]].2).collect(),
-                    weight: total,
-                };
-                if best.as_ref().is_none_or(|b| cycle.below(b)) {
-                    best = Some(cycle);
-                }
-                let mean = total as f64 / len as f64;
-                x[u] = 0.0;
-                for k in (1..cyc.len()).rev() {
-                    let w = cyc[k];
-                    let (v, wt, _) = out[w][policy[w]];
-                    x[w] = wt as f64 - mean + if v == u { 0.0 } else { x[v] };
-                }
-                for &w in cyc {
-                    eta_num[w] = total;
-                    eta_den[w] = len;
+                self.close_cycle(&walk[pos..]);
+                for &w in &walk[pos..] {
                     state[w] = 2;
                 }
                 pos
@@ -201,57 +218,77 @@ fn howard(g: &Csr<'_>, weight: &[i32], nodes: &[u32], comp: &[u32], c: u32) -> M
             };
             for k in (0..tail_end).rev() {
                 let w = walk[k];
-                let (v, wt, _) = out[w][policy[w]];
-                eta_num[w] = eta_num[v];
-                eta_den[w] = eta_den[v];
-                x[w] = wt as f64 - eta_num[w] as f64 / eta_den[w] as f64 + x[v];
+                let (v, wt, _) = self.next(w);
+                self.eta[w] = self.eta[v];
+                self.x[w] = wt as f64 - self.eta[w].0 as f64 / self.eta[w].1 as f64 + self.x[v];
                 state[w] = 2;
             }
         }
-        // Improve.
-        let lower = |a: (i64, i64), b: (i64, i64)| (a.0 as i128) * (b.1 as i128) < (b.0 as i128) * (a.1 as i128);
+    }
+
+    /// A cycle of the policy, from its first node: its mean and potentials.
+    fn close_cycle(&mut self, cyc: &[usize]) {
+        let total: i64 = cyc.iter().map(|&w| self.next(w).1).sum();
+        let cycle = MeanCycle {
+            nodes: cyc.iter().map(|&w| self.nodes[w]).collect(),
+            edges: cyc.iter().map(|&w| self.next(w).2).collect(),
+            weight: total,
+        };
+        if self.best.as_ref().is_none_or(|b| cycle.below(b)) {
+            self.best = Some(cycle);
+        }
+        let eta = reduced(total, cyc.len() as i64);
+        let mean = total as f64 / cyc.len() as f64;
+        let u = cyc[0];
+        self.x[u] = 0.0;
+        for k in (1..cyc.len()).rev() {
+            let w = cyc[k];
+            let (v, wt, _) = self.next(w);
+            self.x[w] = wt as f64 - mean + if v == u { 0.0 } else { self.x[v] };
+        }
+        for &w in cyc {
+            self.eta[w] = eta;
+        }
+    }
+
+    /// Switches every node to a better edge: first to a lower η, else (at
+    /// equal η) to a lower potential. Whether anything changed.
+    fn improve(&mut self) -> bool {
         let mut changed = false;
-        for u in 0..m {
-            let mut pick = policy[u];
-            let mut eta = (eta_num[u], eta_den[u]);
-            for (k, &(v, _, _)) in out[u].iter().enumerate() {
-                let ev = (eta_num[v], eta_den[v]);
-                if lower(ev, eta) {
-                    eta = ev;
+        for u in 0..self.out.len() {
+            let mut pick = self.policy[u];
+            let mut eta = self.eta[u];
+            for (k, &(v, _, _)) in self.out[u].iter().enumerate() {
+                if lower(self.eta[v], eta) {
+                    eta = self.eta[v];
                     pick = k;
                 }
             }
-            if pick != policy[u] {
-                policy[u] = pick;
-                changed = true;
-            }
+            changed |= pick != self.policy[u];
+            self.policy[u] = pick;
         }
-        if !changed {
-            for u in 0..m {
-                let eta = eta_num[u] as f64 / eta_den[u] as f64;
-                let mut pick = policy[u];
-                let mut value = x[u];
-                for (k, &(v, wt, _)) in out[u].iter().enumerate() {
-                    if (eta_num[v], eta_den[v]) != (eta_num[u], eta_den[u]) {
-                        continue;
-                    }
-                    let candidate = wt as f64 - eta + x[v];
-                    if candidate < value - 1e-9 * (1.0 + value.abs()) {
-                        value = candidate;
-                        pick = k;
-                    }
+        if changed {
+            return true;
+        }
+        for u in 0..self.out.len() {
+            let eta = self.eta[u].0 as f64 / self.eta[u].1 as f64;
+            let mut pick = self.policy[u];
+            let mut value = self.x[u];
+            for (k, &(v, wt, _)) in self.out[u].iter().enumerate() {
+                if self.eta[v] != self.eta[u] {
+                    continue;
                 }
-                if pick != policy[u] {
-                    policy[u] = pick;
-                    changed = true;
+                let candidate = wt as f64 - eta + self.x[v];
+                if candidate < value - 1e-9 * (1.0 + value.abs()) {
+                    value = candidate;
+                    pick = k;
                 }
             }
+            changed |= pick != self.policy[u];
+            self.policy[u] = pick;
         }
-        if !changed {
-            break;
-        }
+        changed
     }
-    best.expect("a cyclic component has a policy cycle")
 }
 
 /// The shortest path (fewest edges) from any of `sources` to any node with

@@ -3,10 +3,11 @@
 //! graph and then run by the simulator, which writes it as a SPEC section-11
 //! trace.
 
-use crate::VerifyError;
 use crate::chain::{self, TurnGraph};
 use crate::controller::Deterministic;
 use crate::physics::{Physics, ShapeId, nibble};
+use crate::random::{boundary, ids_of};
+use crate::{Context, VerifyError, graph};
 use modlearn_sim::{
     ActionEvent, EpisodeOutcome, ModuleId, ModuleOrder, Observer, Pos, TraceWriter, World, WorldConfig,
 };
@@ -283,4 +284,79 @@ pub(crate) fn schedules(
         out.push(order);
     }
     Ok(out)
+}
+
+pub(crate) fn worst_witness(
+    ctx: &Context<'_>,
+    physics: &mut Physics<'_>,
+    g: &TurnGraph,
+    cycle: &graph::MeanCycle,
+) -> Result<Witness, VerifyError> {
+    let csr = graph::Csr { start: &g.start, target: &g.target };
+    let on_cycle = |b: usize| cycle.nodes.contains(&(b as u32));
+    let (origin, path) = graph::shortest_path(&csr, &g.starts, on_cycle, |_| true)
+        .ok_or_else(|| VerifyError::Internal("the worst-case cycle is not reachable from the start".into()))?;
+    let entry = path.last().map_or(origin, |&e| g.target[e as usize]);
+    let k = cycle.nodes.iter().position(|&b| b == entry).expect("the path ends on the cycle");
+    let mut turns = Vec::new();
+    let mut at = origin;
+    for &e in &path {
+        let to = g.target[e as usize];
+        turns.push((boundary(g, at), boundary(g, to), Some(g.min_dsum[e as usize])));
+        at = to;
+    }
+    let len = cycle.nodes.len();
+    for i in 0..len {
+        let e = cycle.edges[(k + i) % len] as usize;
+        let to = g.target[e];
+        turns.push((boundary(g, at), boundary(g, to), Some(g.min_dsum[e])));
+        at = to;
+    }
+    let labels = boundary(g, origin).1;
+    make_witness(ctx, physics, WitnessKind::WorstCase, labels, &turns, path.len(), ModuleOrder::Random)
+}
+
+pub(crate) fn make_witness(
+    ctx: &Context<'_>,
+    physics: &mut Physics<'_>,
+    kind: WitnessKind,
+    start_labels: u64,
+    turns: &[WitnessTurn],
+    prefix_turns: usize,
+    order: ModuleOrder,
+) -> Result<Witness, VerifyError> {
+    let ids = ids_of(ctx, start_labels);
+    let start = ctx.start_by_id(physics, &ids);
+    let schedule = schedules(physics, ctx.n, ctx.per_module, turns, ids)?;
+    finish_witness(ctx, kind, start, schedule, prefix_turns, order)
+}
+
+/// Records a witness schedule in the simulator and checks that the
+/// simulator's episode is the one the analysis predicted: for a stall, the
+/// robot ends on the cells it had when the cycle began.
+pub(crate) fn finish_witness(
+    ctx: &Context<'_>,
+    kind: WitnessKind,
+    start: Vec<Pos>,
+    schedule: Vec<Vec<ModuleId>>,
+    prefix_turns: usize,
+    order: ModuleOrder,
+) -> Result<Witness, VerifyError> {
+    let (trace, snapshots) = record(ctx.config, ctx.controller, &start, &schedule, order)?;
+    let cycle_turns = schedule.len() - prefix_turns;
+    let sum = |cells: &[Pos]| cells.iter().map(|p| p.x as i64).sum::<i64>();
+    let begin = &snapshots[prefix_turns];
+    let end = &snapshots[schedule.len()];
+    let cycle_displacement = (sum(end) - sum(begin)) as f64 / ctx.n as f64;
+    if kind == WitnessKind::Stall {
+        let (mut a, mut b) = (begin.clone(), end.clone());
+        a.sort();
+        b.sort();
+        if a != b {
+            return Err(VerifyError::Internal(
+                "the simulator's run of a stall witness does not close its cycle".into(),
+            ));
+        }
+    }
+    Ok(Witness { kind, start, schedule, prefix_turns, cycle_turns, cycle_displacement, order, trace, snapshots })
 }
