@@ -46,33 +46,35 @@ pub(crate) fn fixed_order(
     let turns = ctx.config.turns;
     let cyc = ordered::cycles(g);
     let stall_cycle = |c: u32| cyc.cycles[c as usize].2 == 0;
+    // Per start: its episode's Σx change, the cycle it ends on, and whether
+    // it is on that cycle after T turns (counted per cycle).
     let mut total: i128 = 0;
-    let mut stalled = 0usize;
     let mut ends = vec![0usize; cyc.cycles.len()];
+    let mut on_at_t = vec![0usize; cyc.cycles.len()];
     for &s in &g.starts {
         let mut u = s as usize;
         for _ in 0..turns {
             total += g.dsum[u] as i128;
             u = g.next[u] as usize;
         }
-        if cyc.distance[u] == 0 && stall_cycle(cyc.cycle_of[u]) {
-            stalled += 1;
-        }
         ends[cyc.cycle_of[s as usize] as usize] += 1;
+        if cyc.distance[u] == 0 {
+            on_at_t[cyc.cycle_of[u] as usize] += 1;
+        }
     }
     let starts = g.starts.len();
     let (expected_reward, percent_of_t) = ctx.finish(total as f64 / starts as f64);
-    // Group the cycles by exact speed (total / length).
-    let mut groups: Vec<((i64, u64), SpeedGroup)> = Vec::new();
+    // Group the cycles by exact speed (Σx change / length, reduced).
+    let mut groups: Vec<((i64, u64), SpeedGroup, usize, usize)> = Vec::new();
     for (c, &(_, len, sum)) in cyc.cycles.iter().enumerate() {
         let d = gcd(sum.unsigned_abs(), len as u64).max(1);
         let key = (sum / d as i64, len as u64 / d);
-        let reached = ends[c] as f64 / starts as f64;
-        match groups.iter_mut().find(|(k, _)| *k == key) {
-            Some((_, gr)) => {
+        match groups.iter_mut().find(|(k, ..)| *k == key) {
+            Some((_, gr, reached, at_t)) => {
                 gr.classes += 1;
                 gr.states += len as usize;
-                gr.probability += reached;
+                *reached += ends[c];
+                *at_t += on_at_t[c];
             }
             None => groups.push((
                 key,
@@ -81,28 +83,20 @@ pub(crate) fn fixed_order(
                     classes: 1,
                     states: len as usize,
                     probability_at_t: 0.0,
-                    probability: reached,
+                    probability: 0.0,
                     stall: sum == 0,
                 },
+                ends[c],
+                on_at_t[c],
             )),
         }
     }
-    // Probability of being on a cycle of each speed after T turns.
-    for &s in &g.starts {
-        let mut u = s as usize;
-        for _ in 0..turns {
-            u = g.next[u] as usize;
-        }
-        if cyc.distance[u] == 0 {
-            let (_, len, sum) = cyc.cycles[cyc.cycle_of[u] as usize];
-            let d = gcd(sum.unsigned_abs(), len as u64).max(1);
-            let key = (sum / d as i64, len as u64 / d);
-            if let Some((_, gr)) = groups.iter_mut().find(|(k, _)| *k == key) {
-                gr.probability_at_t += 1.0 / starts as f64;
-            }
-        }
+    let stalled: usize = groups.iter().filter(|(_, gr, ..)| gr.stall).map(|&(.., at_t)| at_t).sum();
+    for (_, gr, reached, at_t) in &mut groups {
+        gr.probability = *reached as f64 / starts as f64;
+        gr.probability_at_t = *at_t as f64 / starts as f64;
     }
-    let mut speeds: Vec<SpeedGroup> = groups.into_iter().map(|(_, g)| g).collect();
+    let mut speeds: Vec<SpeedGroup> = groups.into_iter().map(|(_, g, ..)| g).collect();
     speeds.sort_by(|a, b| b.speed.total_cmp(&a.speed));
     let asymptotic_speed = speeds.iter().map(|s| s.probability * s.speed).sum();
     let stall = speeds.iter().any(|s| s.stall);
