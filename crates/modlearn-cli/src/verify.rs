@@ -154,6 +154,7 @@ fn json(args: &VerifyArgs, resolved: &crate::setup::Resolved, a: &Analysis, wall
             "stall": s.stall,
         })).collect::<Vec<_>>(),
         "unsettled": a.unsettled,
+        "mean_turns_to_class": a.mean_turns_to_class,
         "stall": a.stall,
         "stall_probability": a.stall_probability,
         "worst_case_speed": a.worst_case.map(|w| w.speed),
@@ -220,6 +221,9 @@ fn text(args: &VerifyArgs, resolved: &crate::setup::Resolved, a: &Analysis, wall
             g.probability_at_t
         );
     }
+    if let Some(t) = a.mean_turns_to_class {
+        let _ = writeln!(s, "              expected turns until in a recurrent class: {t:.6}");
+    }
     if a.unsettled > 1e-9 {
         let _ = writeln!(
             s,
@@ -230,7 +234,7 @@ fn text(args: &VerifyArgs, resolved: &crate::setup::Resolved, a: &Analysis, wall
     if a.stall {
         let _ = writeln!(
             s,
-            "  stall       YES: reachable; in a stall after T turns with probability {:.6}",
+            "  stall       YES: reachable; in a stall after T turns with probability {:.3e}",
             a.stall_probability
         );
     } else {

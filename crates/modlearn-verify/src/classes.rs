@@ -111,7 +111,7 @@ fn residual(g: &TurnGraph, states: &[u32], pi: &[f64]) -> f64 {
 
 /// Solves the square system of augmented rows `a` by Gaussian elimination
 /// with partial pivoting; `None` if it is singular.
-fn solve(mut a: Vec<Vec<f64>>) -> Option<Vec<f64>> {
+pub(crate) fn solve(mut a: Vec<Vec<f64>>) -> Option<Vec<f64>> {
     let m = a.len();
     for col in 0..m {
         let pivot = (col..m).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
@@ -136,4 +136,29 @@ fn solve(mut a: Vec<Vec<f64>>) -> Option<Vec<f64>> {
         x[i] = (a[i][m] - s) / a[i][i];
     }
     Some(x)
+}
+
+/// The expected number of turns from the uniform start distribution until the
+/// chain is in a recurrent class: `t = (I − Q)⁻¹ 1` over the transient
+/// states, solved directly; `None` if there are more than `limit` of them.
+pub(crate) fn mean_turns_to_class(g: &TurnGraph, class_of: &[u32], limit: usize) -> Option<f64> {
+    let transient: Vec<u32> = (0..g.len() as u32).filter(|&b| class_of[b as usize] == u32::MAX).collect();
+    if transient.len() > limit {
+        return None;
+    }
+    let t = transient.len();
+    let local: rustc_hash::FxHashMap<u32, usize> = transient.iter().enumerate().map(|(i, &b)| (b, i)).collect();
+    let mut a = vec![vec![0.0f64; t + 1]; t];
+    for (i, &b) in transient.iter().enumerate() {
+        a[i][i] += 1.0;
+        a[i][t] = 1.0;
+        for e in g.edges(b as usize) {
+            if let Some(&j) = local.get(&g.target[e]) {
+                a[i][j] -= g.prob[e];
+            }
+        }
+    }
+    let turns = if t == 0 { Vec::new() } else { solve(a)? };
+    let total: f64 = g.starts.iter().map(|s| local.get(s).map_or(0.0, |&i| turns[i])).sum();
+    Some(total / g.starts.len() as f64)
 }

@@ -116,6 +116,9 @@ pub(crate) fn fixed_order(
         stall,
         stall_probability: stalled as f64 / starts as f64,
         unsettled: 0.0,
+        mean_turns_to_class: Some(
+            g.starts.iter().map(|&s| cyc.distance[s as usize] as f64).sum::<f64>() / starts as f64,
+        ),
         worst_case: None,
         witness: None,
         witness_note: None,

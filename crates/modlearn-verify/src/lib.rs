@@ -163,6 +163,11 @@ pub struct Analysis {
     pub stall: bool,
     /// The probability of being in a stall after `T` turns.
     pub stall_probability: f64,
+    /// The expected number of turns until the robot is in a recurrent class
+    /// (for a chain whose classes are all stalls: the mean time to stall);
+    /// `None` where the random-order chain has too many transient states to
+    /// solve for it directly (more than 2,000).
+    pub mean_turns_to_class: Option<f64>,
     /// The probability mass not yet in a recurrent class when the long-run
     /// probabilities were taken (0 for fixed and per-episode order).
     pub unsettled: f64,

@@ -74,6 +74,7 @@ pub(crate) fn random_order(
         stall,
         stall_probability,
         unsettled,
+        mean_turns_to_class: classes::mean_turns_to_class(g, &class_of, 2000),
         worst_case: None,
         witness: None,
         witness_note: None,
