@@ -89,6 +89,9 @@ pub(crate) fn explore(
         starts: Vec::new(),
         intra_states: 0,
     };
+    if starts.len() > max_states {
+        return Err(VerifyError::TooManyStates { limit: max_states, reached: starts.len() });
+    }
     for &(s, labels) in starts {
         let key = pack(s, 0, labels);
         let next = g.keys.len() as u32;

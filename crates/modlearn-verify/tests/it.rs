@@ -3,7 +3,7 @@
 //! stall and a known worst case, and witnesses replayed step by step.
 
 use modlearn_gaits::{Rule, expand, hand_fast, hand_shape};
-use modlearn_learn::{Algo, EvalMode, LearnConfig, Trainer, WorldSpec};
+use modlearn_learn::{Algo, EvalMode, LearnConfig, Mask, Trainer, WorldSpec};
 use modlearn_sim::{
     Action, GroundMode, ModuleOrder, MotionModel, ObservationMode, Pos, RuleTable, World, WorldConfig, default_shape,
     rng_from_seed,
@@ -92,8 +92,8 @@ fn per_module_tables_agree_with_sampling_in_every_order() {
 #[test]
 fn a_greedy_policy_is_analysed_as_eval_greedy_runs_it() {
     let spec = WorldSpec::default_with(WorldConfig { turns: 20, ..WorldConfig::default() }, 4);
-    for algo in [Algo::Gaps, Algo::Dgaps] {
-        let learn = LearnConfig { algo, ..LearnConfig::default() };
+    for (algo, mask) in [(Algo::Gaps, Mask::None), (Algo::Dgaps, Mask::None), (Algo::Gaps, Mask::Illegal)] {
+        let learn = LearnConfig { algo, mask, ..LearnConfig::default() };
         let mut trainer = Trainer::new(&spec, &learn, 3).unwrap();
         trainer.run(150, |_| {});
         let policy = trainer.policy();
@@ -106,9 +106,15 @@ fn a_greedy_policy_is_analysed_as_eval_greedy_runs_it() {
         for seed in 0..20 {
             let a = world.run_episode(&mut greedy, &mut rng_from_seed(seed), &mut ()).reward;
             let b = world.run_episode(&mut ours, &mut rng_from_seed(seed), &mut ()).reward;
-            assert_eq!(a, b, "{algo}, seed {seed}");
+            assert_eq!(a, b, "{algo}, mask {mask}, seed {seed}");
         }
-        assert_agrees(&format!("greedy {algo}"), WorldConfig { turns: 20, ..WorldConfig::default() }, 4, &c, 3000);
+        assert_agrees(
+            &format!("greedy {algo}, mask {mask}"),
+            WorldConfig { turns: 20, ..WorldConfig::default() },
+            4,
+            &c,
+            3000,
+        );
     }
 }
 
