@@ -157,6 +157,23 @@ fn a_known_stall_is_found_with_its_witness() {
 }
 
 #[test]
+fn a_stall_of_per_module_tables_has_a_witness_with_the_right_ids() {
+    // Module 0 rocks, module 1 does nothing: whichever module starts at the
+    // back decides whether the robot rocks (stall with no net displacement)
+    // or stands still.
+    let rock = rocking().rule_table(0).unwrap().clone();
+    let c = Deterministic::per_module(vec![rock, RuleTable::new(ObservationMode::Binary)]).unwrap();
+    for order in ModuleOrder::ALL {
+        let cfg = config(MotionModel::Free, *order, 10);
+        let a = analyse(cfg, 2, &c);
+        assert!(a.stall && a.per_module, "{order}");
+        assert_eq!(a.starts, if *order == ModuleOrder::PerEpisode { 4 } else { 2 }, "{order}");
+        let w = a.witness.as_ref().unwrap();
+        replay_witness(cfg, &c, w);
+    }
+}
+
+#[test]
 fn a_known_worst_case_is_found() {
     let cfg = config(MotionModel::Free, ModuleOrder::Random, 40);
     let a = analyse(cfg, 2, &leapfrog());
