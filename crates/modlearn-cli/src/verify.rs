@@ -22,8 +22,9 @@ pub struct VerifyArgs {
     /// taken as its argmax θ; one table per module for DGAPS and Q-learning)
     #[arg(long, default_value = "hand-fast")]
     pub controller: String,
-    /// Stop with an error beyond this many turn-boundary states (about 2 KB of
-    /// memory each with the turn transitions, more for per-module tables)
+    /// Stop with an error beyond this many turn-boundary states (under random
+    /// order 2–5 KB of memory each, with the turn transitions and the shapes;
+    /// about 200 bytes under fixed order)
     #[arg(long, default_value_t = 2_000_000)]
     pub max_states: usize,
     /// Skip the worst case (the adversary's graph; for per-module tables it

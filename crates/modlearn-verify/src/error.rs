@@ -17,7 +17,7 @@ pub enum VerifyError {
     Controller(String),
     /// The state space is larger than allowed.
     #[error(
-        "more than {limit} states (reached {reached} and still exploring): raise --max-states (a turn-boundary state with its transitions costs about 2 KB of memory) or analyse a smaller robot"
+        "more than {limit} states (reached {reached} and still exploring): raise --max-states (under random order a turn-boundary state costs 2–5 KB of memory with its transitions) or analyse a smaller robot"
     )]
     TooManyStates {
         /// The limit.
