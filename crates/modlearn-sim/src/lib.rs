@@ -23,6 +23,7 @@ mod config;
 mod episode;
 mod geometry;
 mod lattice;
+pub mod limits;
 mod picture;
 mod random;
 pub mod reference;
@@ -78,6 +79,30 @@ pub enum SetupError {
         pieces: usize,
         /// A cell outside the largest piece.
         example: Pos,
+    },
+    /// More modules than [`limits::MAX_MODULES`].
+    #[error("{modules} modules is more than the simulator's limit of {max} modules")]
+    TooManyModules {
+        /// The robot's size.
+        modules: usize,
+        /// The limit.
+        max: usize,
+    },
+    /// An episode longer than [`limits::MAX_TURNS`].
+    #[error("{turns} turns is more than the simulator's limit of {max} turns per episode")]
+    TooManyTurns {
+        /// The episode length asked for.
+        turns: u32,
+        /// The limit.
+        max: u32,
+    },
+    /// A cell beyond [`limits::MAX_COORD`].
+    #[error("the cell {cell} is too far out: coordinates must lie within ±{max}")]
+    TooFar {
+        /// The cell.
+        cell: Pos,
+        /// The limit.
+        max: i32,
     },
     /// `reset_to` was given cells that are not the start shape's.
     #[error("the cells given are not the world's start shape")]

@@ -20,6 +20,7 @@
 
 use crate::config::{GroundMode, ModuleOrder, MotionModel, ObservationMode, UnknownValue};
 use crate::geometry::Pos;
+use crate::limits;
 use crate::reference;
 use crate::shape::default_shape;
 use std::fmt;
@@ -194,12 +195,25 @@ impl Scenario {
                             value.parse().ok().filter(|&n| n > 0).ok_or_else(|| {
                                 bad(format!("modules must be a positive whole number, not `{value}`"))
                             })?;
+                        if n > limits::MAX_MODULES {
+                            return Err(bad(format!(
+                                "modules = {n} is more than the simulator's limit of {} modules",
+                                limits::MAX_MODULES
+                            )));
+                        }
                         modules_n = Some((n, lineno, value_col));
                     }
                     "start" => {
                         start_x = value
                             .parse()
-                            .map_err(|_| bad(format!("start must be a whole number (a column), not `{value}`")))?;
+                            .ok()
+                            .filter(|x: &i32| x.unsigned_abs() <= limits::MAX_COORD as u32)
+                            .ok_or_else(|| {
+                                bad(format!(
+                                    "start must be a whole number (a column) within ±{}, not `{value}`",
+                                    limits::MAX_COORD
+                                ))
+                            })?;
                     }
                     _ => return Err(err(lineno, key_col, ScenarioProblem::UnknownKey(key.to_string()))),
                 }
@@ -235,7 +249,14 @@ impl Scenario {
             }
             sc.modules = default_shape(n, Pos::new(start_x, 0));
             sc.origins.modules_line = Some(lineno);
-            if let Some(&o) = sc.obstacles.iter().find(|o| sc.modules.contains(o)) {
+            // The default shape fills its box row by row: a cell is in it by
+            // arithmetic, so a large robot costs no search per obstacle.
+            let (w, _) = crate::shape::default_dimensions(n);
+            let in_shape = |o: &Pos| {
+                let dx = o.x as i64 - start_x as i64;
+                o.y >= 0 && (0..w as i64).contains(&dx) && (o.y as i64 * w as i64 + dx) < n as i64
+            };
+            if let Some(&o) = sc.obstacles.iter().find(|o| in_shape(o)) {
                 let (line, column) = sc.locate(o);
                 return Err(err(line, column, ScenarioProblem::ModuleOnObstacle));
             }
@@ -251,6 +272,10 @@ impl Scenario {
     /// Checks that the robot is one piece under `motion`'s connectivity,
     /// naming a module outside the largest piece if it is not.
     pub fn check_connected(&self, motion: MotionModel) -> Result<(), ScenarioError> {
+        if self.origins.modules_line.is_some() {
+            // The default shape (`modules = N`) is one piece under both models.
+            return Ok(());
+        }
         let pieces = reference::components(&self.modules, motion);
         if pieces.len() <= 1 {
             return Ok(());

@@ -125,6 +125,7 @@ impl World {
     /// Until the first [`World::reset`], module `i` stands on the `i`-th
     /// start cell.
     pub fn new(config: WorldConfig, obstacles: &[Pos], shape: &[Pos]) -> Result<World, SetupError> {
+        crate::limits::check_world(&config, obstacles, shape)?;
         validate(config.motion, obstacles, shape)?;
         let (mut xmin, mut xmax, mut ymax) = (i32::MAX, i32::MIN, 0);
         for p in shape.iter().chain(obstacles) {
