@@ -362,6 +362,7 @@ impl LearnConfig {
 
     /// Checks every parameter, for a robot of `modules` modules of episodes of `turns` turns.
     pub fn validate(&self, modules: usize, turns: u32) -> Result<(), LearnError> {
+        crate::limits::check_counters(self.algo, modules, turns)?;
         positive("alpha", self.alpha)?;
         positive("tau", self.tau)?;
         in_unit("baseline", self.baseline, false)?;

@@ -4,6 +4,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::LearnError;
 
+/// The longest plateau, `W · K` episodes, that [`ConvergenceParams::validate`]
+/// accepts (2^48: far beyond any run, and far from overflowing a count).
+pub const MAX_PLATEAU_EPISODES: u64 = 1 << 48;
+
 /// The parameters of the convergence measure.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ConvergenceParams {
@@ -31,6 +35,13 @@ impl ConvergenceParams {
                 name: "plateau_blocks",
                 value: self.plateau_blocks as f64,
                 expected: "at least 2 blocks",
+            });
+        }
+        if self.block.checked_mul(self.plateau_blocks).is_none_or(|wk| wk as u64 > MAX_PLATEAU_EPISODES) {
+            return Err(LearnError::BadParameter {
+                name: "block",
+                value: self.block as f64,
+                expected: "such that a plateau, block × plateau_blocks episodes, is at most 2^48 episodes",
             });
         }
         if !(self.epsilon > 0.0 && self.epsilon.is_finite()) {

@@ -41,6 +41,33 @@ pub enum LearnError {
     /// A policy file whose contents do not fit together or do not fit the world.
     #[error("invalid policy: {0}")]
     BadPolicy(String),
+    /// A run that needs more memory than the front end allows (see [`crate::limits`]).
+    #[error("this needs {detail}, more than the limit of {} ({limit_source})", crate::limits::format_bytes(*limit))]
+    OverBudget {
+        /// The estimate, in bytes.
+        needed: u64,
+        /// The limit, in bytes.
+        limit: u64,
+        /// The estimate described (its total and largest part).
+        detail: String,
+        /// Where the limit came from.
+        limit_source: String,
+    },
+    /// A size past what the learners' counters hold.
+    #[error("{0}")]
+    Limit(String),
+    /// A learner whose parameters or baseline stopped being finite numbers.
+    #[error("seed {seed} diverged at episode {episode}: {what} is no longer a finite number; {cause}")]
+    Diverged {
+        /// The seed.
+        seed: u64,
+        /// The episode (from 1) after which it was first seen.
+        episode: u64,
+        /// What overflowed ("θ of table 3, row 17").
+        what: String,
+        /// The likely cause, e.g. "the step size alpha = 1e308 is likely too large".
+        cause: String,
+    },
     /// A checkpoint that does not belong to this world and configuration, or is corrupt.
     #[error("invalid checkpoint: {0}")]
     BadCheckpoint(String),

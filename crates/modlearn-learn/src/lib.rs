@@ -47,6 +47,7 @@ mod config;
 mod convergence;
 mod error;
 mod gaps;
+pub mod limits;
 mod policy;
 mod policy_file;
 mod qlearn;

@@ -101,6 +101,9 @@ pub struct BoltzmannTable {
     cumulative: Vec<[f64; NUM_ACTIONS]>,
     weight: Vec<[f64; NUM_ACTIONS]>,
     dirty: Vec<bool>,
+    /// Whether every `θ` is a finite number (checked on each row written:
+    /// a step size that overflows `θ` is caught at the update that did it).
+    finite: bool,
 }
 
 impl PartialEq for BoltzmannTable {
@@ -119,7 +122,9 @@ impl BoltzmannTable {
     /// A table with the given parameters.
     pub fn from_theta(theta: Vec<[f64; NUM_ACTIONS]>, tau: f64) -> BoltzmannTable {
         let n = theta.len();
+        let finite = theta.iter().flatten().all(|x| x.is_finite());
         BoltzmannTable {
+            finite,
             tau,
             inv_tau: 1.0 / tau,
             theta,
@@ -159,8 +164,15 @@ impl BoltzmannTable {
 
     /// Sets one row's parameters.
     pub fn set_row(&mut self, o: usize, theta: [f64; NUM_ACTIONS]) {
+        self.finite &= theta.iter().all(|x| x.is_finite());
         self.theta[o] = theta;
         self.dirty[o] = true;
+    }
+
+    /// Whether every parameter is a finite number (false once an update
+    /// overflowed, for good: the table is then not a usable policy).
+    pub fn is_finite(&self) -> bool {
+        self.finite
     }
 
     /// Adds `delta[a]` to `θ[o][a]` for every action.
@@ -170,6 +182,7 @@ impl BoltzmannTable {
         for a in 0..NUM_ACTIONS {
             row[a] += delta[a];
         }
+        self.finite &= row.iter().all(|x| x.is_finite());
         self.dirty[o] = true;
     }
 

@@ -12,6 +12,8 @@ use crate::policy::BoltzmannTable;
 use crate::policy_file::{POLICY_FORMAT, POLICY_VERSION, PolicyFile, PolicyTable, TableKind};
 use crate::qlearn::QLearning;
 
+mod finite;
+
 /// What the progress callback sees after every episode.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Progress {
@@ -85,6 +87,9 @@ pub struct Trainer {
     rewards: Vec<f64>,
     actions: u64,
     igaps: Option<Igaps>,
+    /// The episode after which a parameter or baseline was first seen not
+    /// finite, and which (see [`Trainer::diverged`]).
+    diverged: Option<(u64, String)>,
 }
 
 /// Everything a [`Trainer`] needs to continue: parameters, RNG state,
@@ -188,6 +193,7 @@ impl Trainer {
             rewards: Vec::new(),
             actions: 0,
             igaps,
+            diverged: None,
         })
     }
 
@@ -246,7 +252,7 @@ impl Trainer {
     /// returns how many ran. `on_episode` is called after each.
     pub fn run(&mut self, episodes: u64, mut on_episode: impl FnMut(&Progress)) -> u64 {
         let mut done = 0;
-        while done < episodes && !self.is_finished() {
+        while done < episodes && !self.is_finished() && self.diverged.is_none() {
             let progress = self.episode();
             done += 1;
             on_episode(&progress);
@@ -275,6 +281,9 @@ impl Trainer {
         let stage = self.igaps.as_ref().map(|g| g.stages.len() - 1);
         if self.igaps.is_some() {
             self.igaps_bookkeeping();
+        }
+        if self.diverged.is_none() {
+            self.diverged = self.non_finite_flag().map(|what| (self.episodes_done(), what));
         }
         Progress { episode: self.episodes_done(), reward: summary.reward, modules, stage, actions: self.actions }
     }

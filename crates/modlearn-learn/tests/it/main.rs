@@ -4,6 +4,7 @@
 mod equivalence;
 mod gaps_update;
 mod ingredients;
+mod limits;
 mod masked_gradient;
 mod softmax;
 mod trainer;
