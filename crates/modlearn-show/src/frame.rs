@@ -151,14 +151,15 @@ pub struct Extent {
 }
 
 impl Extent {
-    /// Width in cells.
+    /// Width in cells (a trace's cells lie within the simulator's
+    /// coordinate caps, so this cannot overflow).
     pub fn width(&self) -> i32 {
-        self.x_max - self.x_min + 1
+        self.x_max.saturating_sub(self.x_min).saturating_add(1)
     }
 
     /// Height in cells, from row 0 up.
     pub fn height(&self) -> i32 {
-        self.y_max + 1
+        self.y_max.saturating_add(1)
     }
 }
 

@@ -39,16 +39,42 @@ impl Default for GifOptions {
     }
 }
 
-/// The GIF encoder failed (it writes to memory, so only for impossible sizes).
+/// The most pixels a GIF frame may hold (4096 × 4096): an episode too wide
+/// and tall to draw within it at one pixel a cell is refused.
+pub const MAX_GIF_PIXELS: u64 = 1 << 24;
+
+/// Why no GIF was made.
 #[derive(Debug, thiserror::Error)]
-#[error("GIF encoding failed: {0}")]
-pub struct GifError(#[from] gif::EncodingError);
+pub enum GifError {
+    /// The encoder failed (it writes to memory, so only for impossible sizes).
+    #[error("GIF encoding failed: {0}")]
+    Encoding(#[from] gif::EncodingError),
+    /// The episode spans more cells than a GIF frame may hold.
+    #[error(
+        "the episode spans {cols} × {rows} cells: a GIF of it would hold {pixels} pixels a frame, more than the limit of {max} (an SVG or the HTML viewer can show it)",
+        max = MAX_GIF_PIXELS
+    )]
+    TooLarge {
+        /// Columns to draw.
+        cols: u64,
+        /// Rows to draw.
+        rows: u64,
+        /// Pixels a frame would need at one pixel a cell.
+        pixels: u64,
+    },
+}
 
 /// Renders `trace` as an animated GIF: ground, obstacles, modules, the centre
 /// of mass and its trail and a turn counter, one frame per turn (sampled
 /// coarser to stay within `max_frames` and `max_bytes`). Frames after the
 /// first hold only the rectangle that changed.
 pub fn render_gif(trace: &Trace, options: &GifOptions) -> Result<Animation<Vec<u8>>, GifError> {
+    let e = trace.extent();
+    let (cols, rows) = (e.width() as u64 + 2, e.height() as u64 + 2);
+    let pixels = cols.saturating_mul(rows + 8);
+    if pixels > MAX_GIF_PIXELS {
+        return Err(GifError::TooLarge { cols, rows, pixels });
+    }
     Ok(fit(trace, options.max_frames.max(2), options.max_bytes, |s| encode(trace, options, s), Vec::len)?)
 }
 

@@ -47,7 +47,7 @@ mod svg;
 mod trace;
 
 pub use frame::{Extent, Frame, Frames, Replay};
-pub use gif_out::{GifError, GifOptions, render_gif};
+pub use gif_out::{GifError, GifOptions, MAX_GIF_PIXELS, render_gif};
 pub use html::{HtmlOptions, render_html};
 pub use sample::Animation;
 pub use svg::{Labels, SvgOptions, render_svg};

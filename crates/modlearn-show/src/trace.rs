@@ -1,5 +1,6 @@
 //! The trace model: a parsed, checked SPEC-11 episode trace.
 
+use modlearn_sim::limits::MAX_COORD;
 use modlearn_sim::{
     Action, Controller, GroundMode, ModuleId, ModuleOrder, MotionModel, Observation, ObservationMode, Pos, SimRng,
     TraceWriter, UnknownValue, World,
@@ -366,6 +367,12 @@ impl Checker {
     fn new(h: &Header) -> Result<Checker, TraceProblem> {
         if h.modules.is_empty() {
             return Err(TraceProblem::Start("the robot has no modules".into()));
+        }
+        let far = |p: &&Pos| p.x.unsigned_abs() > MAX_COORD as u32 || p.y.unsigned_abs() > MAX_COORD as u32;
+        if let Some(p) = h.modules.iter().chain(&h.obstacles).find(far) {
+            return Err(TraceProblem::Start(format!(
+                "the cell {p} is too far out: coordinates must lie within ±{MAX_COORD}"
+            )));
         }
         let obstacles: HashSet<Pos> = h.obstacles.iter().copied().collect();
         let mut occupied = HashSet::with_capacity(h.modules.len());
