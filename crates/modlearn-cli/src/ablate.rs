@@ -180,7 +180,7 @@ fn train(
     let cfg = ResolvedTrain::of(spec, learn, (1..=args.seeds).collect(), args.episodes, args.threads)?;
     let learn = cfg.learn.clone();
     let t = Instant::now();
-    let bar = progress_bar(args.episodes * args.seeds, args.quiet);
+    let bar = progress_bar(args.episodes.saturating_mul(args.seeds), args.quiet);
     let mut runs = train_seeds(&cfg, None, bar, None)?.context("interrupted")?;
     for r in &mut runs {
         r.policy = None;
@@ -232,6 +232,10 @@ fn configurations(dgaps: bool) -> Vec<(String, LearnConfig)> {
 
 pub fn main(args: AblateArgs) -> Result<()> {
     let started = Instant::now();
+    crate::limits::check_seeds(args.seeds)?;
+    crate::limits::check_threads(args.threads)?;
+    anyhow::ensure!(args.seeds > 0 && args.episodes > 0, "--seeds and --episodes must be at least 1");
+    crate::limits::check_items("hand-fast episodes' rewards", args.eval_episodes as u64, 8)?;
     let configs = configurations(args.dgaps);
     let total = configs.len() * args.motion.len();
     let mut md = String::new();

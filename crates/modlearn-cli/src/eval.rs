@@ -52,6 +52,7 @@ pub fn main(args: EvalArgs) -> Result<()> {
     let mut world = resolved.world()?;
     let greedy = args.greedy || (policy.kind == modlearn_learn::TableKind::QValues && !args.sample);
     let mode = if greedy { EvalMode::Greedy } else { EvalMode::Stochastic };
+    crate::limits::check_items("episodes' rewards", args.episodes as u64, 8)?;
     let mut ctrl = policy.controller(&world, mode)?;
     let mut rng = rng_from_seed(args.seed);
     let started = std::time::Instant::now();

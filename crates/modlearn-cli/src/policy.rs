@@ -7,7 +7,7 @@ use std::path::Path;
 
 /// Reads and validates a policy file (JSON, as `modlearn train` writes it).
 pub fn load_policy(path: &Path) -> Result<PolicyFile> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read policy {}", path.display()))?;
+    let text = crate::limits::read_text(path, "policy")?;
     let policy: PolicyFile = serde_json::from_str(&text).map_err(|e| {
         anyhow::anyhow!("{}:{}:{}: not a modlearn policy file: {e}", path.display(), e.line(), e.column())
     })?;

@@ -652,6 +652,7 @@ pub fn main(args: ReproduceArgs) -> Result<()> {
         // A half-written earlier run: start it again.
         eprintln!("note: {} holds an unfinished run; it is overwritten", args.out.display());
     }
+    crate::limits::check_threads(args.threads)?;
     rayon::ThreadPoolBuilder::new().num_threads(args.threads).build_global().ok();
     let mut ctx = Ctx {
         out: args.out.clone(),

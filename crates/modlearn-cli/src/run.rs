@@ -1,5 +1,6 @@
 //! `modlearn run`: episodes of a controller, and their reward.
 
+use crate::limits;
 use crate::output::{mean_std, write_atomic};
 use crate::policy::{CONTROLLERS, controller};
 use crate::setup::Resolved;
@@ -37,6 +38,10 @@ pub fn main(args: RunArgs) -> Result<()> {
     anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
     let resolved = args.world.resolve()?;
     let mut world = resolved.world()?;
+    limits::check_items("episodes' rewards", args.episodes as u64, 8)?;
+    if args.trace.is_some() {
+        limits::check_trace(&world)?;
+    }
     let mut ctrl = controller(&args.controller, &world)?;
     let _ = CONTROLLERS;
     let mut rng = rng_from_seed(args.seed);
@@ -59,6 +64,8 @@ pub fn main(args: RunArgs) -> Result<()> {
 /// Prints the reward of a set of episodes, as text or JSON.
 pub fn report(args: &RunArgs, resolved: &Resolved, modules: usize, rewards: &[f64], wall: f64) {
     let (mean, std) = mean_std(rewards);
+    // One episode has no spread: `null` in JSON, said in words in text.
+    let std = std.is_finite().then_some(std);
     let turns = resolved.config.turns;
     if args.json {
         let v = serde_json::json!({
@@ -72,23 +79,27 @@ pub fn report(args: &RunArgs, resolved: &Resolved, modules: usize, rewards: &[f6
             "mean_reward": mean,
             "std_reward": std,
             "percent_of_t": percent_of_t(mean, turns),
-            "std_percent_of_t": percent_of_t(std, turns),
+            "std_percent_of_t": std.map(|s| percent_of_t(s, turns)),
             "wall_seconds": wall,
         });
         println!("{v}");
     } else {
+        let reward = match std {
+            Some(std) => format!(
+                "reward {mean:.3} ± {std:.3} ({:.1}% ± {:.1}% of T)",
+                percent_of_t(mean, turns),
+                percent_of_t(std, turns)
+            ),
+            None => format!("reward {mean:.3} ({:.1}% of T; one episode, so no spread)", percent_of_t(mean, turns)),
+        };
         println!(
-            "{} episode{} of `{}`, {} modules, T = {}, {} motion: reward {:.3} ± {:.3} ({:.1}% ± {:.1}% of T)",
+            "{} episode{} of `{}`, {} modules, T = {}, {} motion: {reward}",
             args.episodes,
             if args.episodes == 1 { "" } else { "s" },
             args.controller,
             modules,
             turns,
             resolved.config.motion,
-            mean,
-            std,
-            percent_of_t(mean, turns),
-            percent_of_t(std, turns)
         );
     }
 }

@@ -51,6 +51,7 @@ pub struct Resolved {
 
 impl Resolved {
     pub fn world(&self) -> Result<World> {
+        crate::limits::check_world(&self.config, &self.obstacles, &self.shape)?;
         World::new(self.config, &self.obstacles, &self.shape).context("the start configuration is impossible")
     }
 }
@@ -59,8 +60,7 @@ impl WorldArgs {
     pub fn resolve(&self) -> Result<Resolved> {
         let scenario = match &self.scenario {
             Some(path) => {
-                let text = std::fs::read_to_string(path)
-                    .with_context(|| format!("cannot read scenario {}", path.display()))?;
+                let text = crate::limits::read_text(path, "scenario")?;
                 Some(Scenario::parse(&path.display().to_string(), &text)?)
             }
             None => None,
@@ -91,6 +91,7 @@ impl WorldArgs {
                 }
                 let origin =
                     sc.and_then(|s| s.modules.iter().map(|p| p.x).min()).map(|x| Pos::new(x, 0)).unwrap_or_default();
+                crate::limits::check_default_world(&config, &obstacles, n, origin)?;
                 default_shape(n, origin)
             }
             (None, Some(s)) => {

@@ -3,7 +3,7 @@
 use crate::output::write_atomic;
 use crate::policy::controller;
 use crate::setup::WorldArgs;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 use modlearn_show::{GifOptions, HtmlOptions, Labels, SvgOptions, Trace, render_gif, render_html, render_svg};
 use modlearn_sim::rng_from_seed;
@@ -56,8 +56,7 @@ pub fn main(args: ShowArgs) -> Result<()> {
     };
     let (trace, title) = match &args.trace {
         Some(path) => {
-            let text =
-                std::fs::read_to_string(path).with_context(|| format!("cannot read trace {}", path.display()))?;
+            let text = crate::limits::read_text(path, "trace")?;
             let trace = Trace::parse(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
             (trace, path.display().to_string())
         }
@@ -65,6 +64,7 @@ pub fn main(args: ShowArgs) -> Result<()> {
             let name = args.controller.as_deref().unwrap_or("hand-fast");
             let resolved = args.world.resolve()?;
             let mut world = resolved.world()?;
+            crate::limits::check_trace(&world)?;
             let mut ctrl = controller(name, &world)?;
             let trace = Trace::record(&mut world, &mut ctrl, &mut rng_from_seed(args.seed));
             if let Some(path) = &args.save_trace {

@@ -1,14 +1,14 @@
 //! `modlearn train`: learn a controller over one or many seeds, in parallel,
 //! with checkpoints, resume, and results written atomically into `--out DIR`.
 
+use crate::checkpoint::{self, SeedCheckpoint};
+use crate::limits;
 use crate::output::{mean_std, write_atomic};
 use crate::setup::WorldArgs;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use modlearn_learn::{
-    Algo, Checkpoint, Exploration, LearnConfig, Mask, Normalize, Preset, ShapeSpec, Trainer, WorldSpec,
-};
+use modlearn_learn::{Algo, Exploration, LearnConfig, Mask, Normalize, Preset, ShapeSpec, Trainer, WorldSpec};
 use modlearn_sim::Pos;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -150,6 +150,7 @@ pub fn parse_seeds(s: &str) -> Result<Seeds, String> {
         if b < a {
             return Err(format!("empty seed range `{s}`"));
         }
+        limits::check_seeds((b - a).saturating_add(1)).map_err(|e| e.to_string())?;
         return Ok(Seeds((a..=b).collect()));
     }
     let v: Result<Vec<u64>, _> = s.split(',').map(|x| x.trim().parse::<u64>()).collect();
@@ -228,7 +229,7 @@ pub struct ResolvedTrain {
 }
 
 pub fn load_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = limits::read_text(path, "config")?;
     toml::from_str(&text).map_err(|e| {
         let (line, col) = e
             .span()
@@ -460,22 +461,11 @@ pub fn default_world(motion: modlearn_sim::MotionModel, modules: usize, turns: u
     )
 }
 
-/// The per-seed file of a checkpoint: the trainer's state and the wall time so far.
-#[derive(Serialize, Deserialize)]
-struct SeedCheckpoint {
-    wall_seconds: f64,
-    trainer: Checkpoint,
-}
-
 pub use modlearn_learn::SeedRun;
 
 enum SeedOutcome {
     Done(Box<SeedRun>),
     Interrupted,
-}
-
-fn checkpoint_path(dir: &Path, seed: u64) -> PathBuf {
-    dir.join("checkpoints").join(format!("seed-{seed}.json"))
 }
 
 fn run_seed(
@@ -485,16 +475,13 @@ fn run_seed(
     bar: &ProgressBar,
     stop_after: Option<u64>,
 ) -> Result<SeedOutcome> {
-    let path = dir.map(|d| checkpoint_path(d, seed));
-    let (mut trainer, mut wall) = if let Some(path) = path.as_ref().filter(|p| p.exists()) {
-        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-        let ck: SeedCheckpoint =
-            serde_json::from_str(&text).with_context(|| format!("corrupt checkpoint {}", path.display()))?;
-        let t = Trainer::resume(&cfg.spec, &cfg.learn, ck.trainer)
-            .with_context(|| format!("cannot resume from {}", path.display()))?;
-        (t, ck.wall_seconds)
-    } else {
-        (Trainer::new(&cfg.spec, &cfg.learn, seed)?, 0.0)
+    let resumed = match dir {
+        Some(d) => checkpoint::load(cfg, d, seed)?,
+        None => None,
+    };
+    let (mut trainer, mut wall) = match resumed {
+        Some(t) => t,
+        None => (Trainer::new(&cfg.spec, &cfg.learn, seed)?, 0.0),
     };
     bar.inc(trainer.episodes_done());
     let total = cfg.run.episodes;
@@ -504,7 +491,7 @@ fn run_seed(
     let actions_before = trainer.actions();
     let mut compute = 0.0;
     while trainer.episodes_done() < total && !trainer.is_finished() {
-        let next = (trainer.episodes_done() / block + 1) * block;
+        let next = (trainer.episodes_done() / block).saturating_add(1).saturating_mul(block);
         let t = Instant::now();
         let mut sum = 0.0;
         let mut count = 0u64;
@@ -524,11 +511,27 @@ fn run_seed(
         }
         let stop = STOP.load(Ordering::Relaxed);
         let done = trainer.episodes_done() >= total || trainer.is_finished();
-        if let Some(path) = &path
-            && (stop || done || trainer.episodes_done() - last_checkpoint >= every)
+        let write = dir.is_some() && (stop || done || trainer.episodes_done() - last_checkpoint >= every);
+        // No checkpoint or policy is written from a diverged learner (the
+        // full scan of the tables only where a file is written).
+        let healthy = match trainer.diverged() {
+            Some(e) => Err(e),
+            None if write || done => trainer.check_finite(),
+            None => Ok(()),
+        };
+        if let Err(e) = healthy {
+            STOP.store(true, Ordering::Relaxed);
+            let kept = match dir.map(|d| checkpoint::path(d, seed)).filter(|p| p.exists()) {
+                Some(p) => format!("the last good checkpoint, {} (episode {last_checkpoint}), is kept", p.display()),
+                None => "no checkpoint had been written yet".to_string(),
+            };
+            bail!("{e}; {kept}, and no policy was written");
+        }
+        if let Some(d) = dir
+            && write
         {
             let ck = SeedCheckpoint { wall_seconds: wall, trainer: trainer.checkpoint() };
-            write_atomic(path, &serde_json::to_vec(&ck)?)?;
+            checkpoint::write(d, seed, &ck)?;
             last_checkpoint = trainer.episodes_done();
         }
         if stop && !done {
@@ -581,6 +584,7 @@ pub fn main(args: TrainArgs) -> Result<()> {
                     dir.display()
                 );
             }
+            limits::check_run(&cfg)?;
             write_atomic(&dir.join("config.toml"), toml::to_string(&cfg)?.as_bytes())?;
             (cfg, dir)
         }
@@ -594,7 +598,7 @@ pub fn main(args: TrainArgs) -> Result<()> {
     let runs = train_seeds(
         &cfg,
         Some(&dir),
-        progress_bar(cfg.run.episodes * cfg.run.seeds.len() as u64, args.quiet),
+        progress_bar(cfg.run.episodes.saturating_mul(cfg.run.seeds.len() as u64), args.quiet),
         args.stop_after,
     )?;
     let Some(runs) = runs else {
@@ -604,15 +608,18 @@ pub fn main(args: TrainArgs) -> Result<()> {
     write_results(&cfg, &dir, &runs)?;
     let summary = summary_json(&cfg, &runs);
     let agg = &summary["aggregate"];
+    let (mean, percent) =
+        (agg["final_mean_reward"].as_f64().unwrap_or_default(), agg["percent_of_t"].as_f64().unwrap_or_default());
+    let reward = match agg["final_std_reward"].as_f64() {
+        Some(s) => format!("{mean:.2} ± {s:.2} ({percent:.1}% of T)"),
+        None => format!("{mean:.2} ({percent:.1}% of T; one seed, so no spread)"),
+    };
     println!(
-        "{} {} seed(s): {}/{} converged; final reward {:.2} ± {:.2} ({:.1}% of T); results in {}",
+        "{} {} seed(s): {}/{} converged; final reward {reward}; results in {}",
         cfg.learn.algo,
         runs.len(),
         agg["converged"],
         runs.len(),
-        agg["final_mean_reward"].as_f64().unwrap_or(f64::NAN),
-        agg["final_std_reward"].as_f64().unwrap_or(f64::NAN),
-        agg["percent_of_t"].as_f64().unwrap_or(f64::NAN),
         dir.display()
     );
     Ok(())
@@ -626,6 +633,7 @@ pub fn train_seeds(
     bar: ProgressBar,
     stop_after: Option<u64>,
 ) -> Result<Option<Vec<SeedRun>>> {
+    limits::check_run(cfg)?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(cfg.run.threads).build()?;
     let outcomes: Vec<Result<SeedOutcome>> =
         pool.install(|| cfg.run.seeds.par_iter().map(|&seed| run_seed(cfg, dir, seed, &bar, stop_after)).collect());
@@ -659,6 +667,8 @@ pub fn curve_csv(runs: &[&SeedRun], block: usize) -> String {
         let (m, s) = mean_std(&xs);
         let min = xs.iter().copied().fold(f64::INFINITY, f64::min);
         let max = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        // A block of one episode has no spread: an empty field, not NaN.
+        let s = if s.is_finite() { s.to_string() } else { String::new() };
         out.push_str(&format!("{end},{m},{s},{min},{max},{seeds}\n"));
         start = end;
     }
@@ -705,11 +715,8 @@ pub struct MergeArgs {
 /// Reads a finished seed back from its folder: rewards from the checkpoint,
 /// the rest from summary.json.
 fn load_seed(dir: &Path, seed: u64, cfg: &ResolvedTrain, summary: &serde_json::Value) -> Result<SeedRun> {
-    let path = checkpoint_path(dir, seed);
-    let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
-    let ck: SeedCheckpoint =
-        serde_json::from_str(&text).with_context(|| format!("corrupt checkpoint {}", path.display()))?;
-    let trainer = Trainer::resume(&cfg.spec, &cfg.learn, ck.trainer)?;
+    let (trainer, _) = checkpoint::load(cfg, dir, seed)?
+        .with_context(|| format!("{} has no checkpoint of seed {seed}", dir.display()))?;
     let run = summary["runs"]
         .as_array()
         .and_then(|runs| runs.iter().find(|r| r["seed"].as_u64() == Some(seed)))

@@ -1,6 +1,8 @@
 //! End-to-end tests of the `modlearn` binary.
 
+mod corpus;
 mod errors;
+mod limits;
 mod train;
 
 use std::path::{Path, PathBuf};

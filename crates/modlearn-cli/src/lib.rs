@@ -1,0 +1,81 @@
+//! `modlearn`: learn distributed controllers for modular robots. The binary
+//! (`src/main.rs`) only calls [`main`]; the commands live here so that the
+//! fuzz targets (`fuzz/`) and the corpus replay test can call the same
+//! readers ([`fuzz`]).
+
+mod ablate;
+mod bench;
+mod checkpoint;
+mod eval;
+pub mod fuzz;
+mod limits;
+mod output;
+mod plot;
+mod policy;
+mod reproduce;
+mod rules;
+mod run;
+mod setup;
+mod show;
+mod train;
+
+use clap::{Parser, Subcommand};
+
+/// Learn distributed controllers for 2D lattice modular robots (after
+/// Varshavskaya, Kaelbling and Rus, IROS 2004).
+#[derive(Parser, Debug)]
+#[command(name = "modlearn", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+    /// The most memory a command may use: it refuses, before it allocates,
+    /// work estimated to need more (e.g. 8G, 512M) [default: the
+    /// MODLEARN_MAX_MEMORY environment variable, else the available memory]
+    #[arg(long, global = true, value_name = "SIZE", value_parser = limits::parse_size)]
+    max_memory: Option<u64>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Ablate the `best` preset: each ingredient removed from it, and alone on the paper's GAPS.
+    Ablate(ablate::AblateArgs),
+    /// Reproduce the paper's tables and figures: REPORT.md, plots, CSV (quick or full profile).
+    Reproduce(reproduce::ReproduceArgs),
+    /// Run episodes of a controller and report the reward (mean, std, % of T).
+    Run(run::RunArgs),
+    /// Measure simulator speed: module-actions per second under the random controller.
+    Bench(bench::BenchArgs),
+    /// Learn a controller (GAPS, DGAPS, IGAPS or Q-learning) over one or many seeds.
+    Train(Box<train::TrainArgs>),
+    /// Render an episode (of any controller, or a trace file) as SVG, GIF or an HTML viewer.
+    Show(show::ShowArgs),
+    /// Merge the output folders of a sharded `train --shard I/N` into one.
+    Merge(train::MergeArgs),
+    /// Evaluate a learned policy over fresh episodes.
+    Eval(eval::EvalArgs),
+    /// Print the deterministic rules (argmax θ) of a learned policy as 3×3 pictures.
+    Rules(rules::RulesArgs),
+}
+
+/// Runs the command line: parses the arguments, runs the command, and exits
+/// with status 1 and one `error:` line if it fails.
+pub fn main() {
+    limits::ignore_file_size_signal();
+    let cli = Cli::parse();
+    limits::set_max_memory(cli.max_memory);
+    let result = match cli.command {
+        Command::Ablate(args) => ablate::main(args),
+        Command::Reproduce(args) => reproduce::main(args),
+        Command::Run(args) => run::main(args),
+        Command::Bench(args) => bench::main(args),
+        Command::Train(args) => train::main(*args),
+        Command::Eval(args) => eval::main(args),
+        Command::Merge(args) => train::merge(args),
+        Command::Show(args) => show::main(args),
+        Command::Rules(args) => rules::main(args),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
