@@ -531,7 +531,11 @@ fn run_seed(
             && write
         {
             let ck = SeedCheckpoint { wall_seconds: wall, trainer: trainer.checkpoint() };
-            checkpoint::write(d, seed, &ck)?;
+            if let Err(e) = checkpoint::write(d, seed, &ck) {
+                // The other seeds stop at their next block, with their checkpoints.
+                STOP.store(true, Ordering::Relaxed);
+                return Err(e);
+            }
             last_checkpoint = trainer.episodes_done();
         }
         if stop && !done {
@@ -638,9 +642,12 @@ pub fn train_seeds(
     let outcomes: Vec<Result<SeedOutcome>> =
         pool.install(|| cfg.run.seeds.par_iter().map(|&seed| run_seed(cfg, dir, seed, &bar, stop_after)).collect());
     bar.finish_and_clear();
+    // An error (a diverged seed, a failed write) stops the others at their
+    // next block: report it, not the interruption it caused.
+    let outcomes = outcomes.into_iter().collect::<Result<Vec<_>>>()?;
     let mut runs = Vec::new();
     for o in outcomes {
-        match o? {
+        match o {
             SeedOutcome::Done(r) => runs.push(*r),
             SeedOutcome::Interrupted => return Ok(None),
         }
@@ -735,9 +742,11 @@ pub fn merge(args: MergeArgs) -> Result<()> {
     for dir in &args.dirs {
         let cfg: ResolvedTrain =
             load_toml(&dir.join("config.toml")).with_context(|| format!("{} holds no run", dir.display()))?;
-        let summary: serde_json::Value = serde_json::from_slice(
-            &std::fs::read(dir.join("summary.json")).with_context(|| format!("{} has not finished", dir.display()))?,
-        )?;
+        let summary_path = dir.join("summary.json");
+        let text = limits::read_text(&summary_path, "summary")
+            .with_context(|| format!("{} has not finished", dir.display()))?;
+        let summary: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| anyhow::anyhow!("{}:{}:{}: {e}", summary_path.display(), e.line(), e.column()))?;
         if let Some(b) = &base {
             let same = b.spec == cfg.spec
                 && toml::to_string(&b.learn)? == toml::to_string(&cfg.learn)?

@@ -208,9 +208,11 @@ impl EpisodeCounts {
             }
             _ => step,
         };
+        let mut most = 0;
         for &o in &self.visited {
             let o = o as usize;
             let n = self.n[o];
+            most = most.max(n);
             visits[o] += n as u64;
             // A zero step leaves θ unchanged, so the row's cache stays valid.
             if step != 0.0 {
@@ -229,13 +231,19 @@ impl EpisodeCounts {
                         delta[a] = step * (c[a] as f64 - p[a] * n);
                     }
                 }
-                table.add_row(o, &delta);
+                table.add_row_unchecked(o, &delta);
             }
             self.n[o] = 0;
             self.c[o] = [0; NUM_ACTIONS];
             if masked {
                 self.expected[o] = [0.0; NUM_ACTIONS];
             }
+        }
+        if step != 0.0 {
+            // |C[o][a] − π(a|o)·N[o]| ≤ N[o] (masked: Σ_t π_t ≤ N[o] too), so
+            // no θ moved by more than |step| · max N[o] (|step| normalised by row).
+            let most = if normalize == Normalize::Row { 1 } else { most };
+            table.note_steps(step.abs() * most as f64, self.visited.iter().map(|&o| o as usize));
         }
         self.visited.clear();
     }

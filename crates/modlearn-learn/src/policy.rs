@@ -101,10 +101,18 @@ pub struct BoltzmannTable {
     cumulative: Vec<[f64; NUM_ACTIONS]>,
     weight: Vec<[f64; NUM_ACTIONS]>,
     dirty: Vec<bool>,
-    /// Whether every `θ` is a finite number (checked on each row written:
-    /// a step size that overflows `θ` is caught at the update that did it).
+    /// Whether every `θ` is a finite number. Kept exactly at almost no
+    /// cost: while `bound` is far from overflowing nothing can have
+    /// overflowed; past it (a step size far too large) every row an update
+    /// wrote is checked.
     finite: bool,
+    /// An upper bound on every `|θ|`, grown by each update's largest step.
+    bound: f64,
 }
+
+/// Below this bound on `|θ|` (far from `f64::MAX ≈ 1.8e308`) no update can
+/// overflow before the bound is grown again.
+const SAFE_BOUND: f64 = 1e300;
 
 impl PartialEq for BoltzmannTable {
     /// Tables are equal when their temperature and parameters are (the cache is derived).
@@ -123,8 +131,10 @@ impl BoltzmannTable {
     pub fn from_theta(theta: Vec<[f64; NUM_ACTIONS]>, tau: f64) -> BoltzmannTable {
         let n = theta.len();
         let finite = theta.iter().flatten().all(|x| x.is_finite());
+        let bound = if finite { theta.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs())) } else { f64::INFINITY };
         BoltzmannTable {
             finite,
+            bound,
             tau,
             inv_tau: 1.0 / tau,
             theta,
@@ -165,6 +175,7 @@ impl BoltzmannTable {
     /// Sets one row's parameters.
     pub fn set_row(&mut self, o: usize, theta: [f64; NUM_ACTIONS]) {
         self.finite &= theta.iter().all(|x| x.is_finite());
+        self.bound = self.bound.max(theta.iter().fold(0.0f64, |m, x| m.max(x.abs())));
         self.theta[o] = theta;
         self.dirty[o] = true;
     }
@@ -175,14 +186,37 @@ impl BoltzmannTable {
         self.finite
     }
 
+    /// Notes that [`BoltzmannTable::add_row_unchecked`] changed the rows
+    /// `rows` by at most `max_step` each: they are checked for non-finite
+    /// values only once the bound on `|θ|` nears overflow.
+    #[inline]
+    pub(crate) fn note_steps(&mut self, max_step: f64, rows: impl Iterator<Item = usize>) {
+        self.bound += max_step;
+        // A NaN bound (a NaN step) is checked too.
+        if self.bound > SAFE_BOUND || self.bound.is_nan() {
+            for o in rows {
+                self.finite &= self.theta[o].iter().all(|x| x.is_finite());
+            }
+        }
+    }
+
     /// Adds `delta[a]` to `θ[o][a]` for every action.
     #[inline]
     pub fn add_row(&mut self, o: usize, delta: &[f64; NUM_ACTIONS]) {
+        self.add_row_unchecked(o, delta);
+        let largest = delta.iter().fold(0.0f64, |m, x| if x.is_nan() { f64::NAN } else { m.max(x.abs()) });
+        self.note_steps(largest, std::iter::once(o));
+    }
+
+    /// [`BoltzmannTable::add_row`] without the finiteness bookkeeping: the
+    /// caller (the GAPS update) reports its largest step to
+    /// [`BoltzmannTable::note_steps`] after its rows.
+    #[inline]
+    pub(crate) fn add_row_unchecked(&mut self, o: usize, delta: &[f64; NUM_ACTIONS]) {
         let row = &mut self.theta[o];
         for a in 0..NUM_ACTIONS {
             row[a] += delta[a];
         }
-        self.finite &= row.iter().all(|x| x.is_finite());
         self.dirty[o] = true;
     }
 

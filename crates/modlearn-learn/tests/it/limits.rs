@@ -50,3 +50,20 @@ fn gaps_counters_bound_the_robot_times_the_episode() {
     let dgaps = LearnConfig { algo: Algo::Dgaps, ..LearnConfig::default() };
     assert!(dgaps.validate(1 << 16, 1 << 16).is_ok());
 }
+
+#[test]
+fn a_table_notes_every_value_that_stops_being_finite() {
+    use modlearn_learn::BoltzmannTable;
+    let mut t = BoltzmannTable::new(4, 1.0);
+    t.add_row(1, &[1e308; 9]);
+    assert!(t.is_finite());
+    t.add_row(1, &[1e308; 9]);
+    assert!(!t.is_finite(), "1e308 + 1e308 overflows");
+    let mut t = BoltzmannTable::new(4, 1.0);
+    t.set_row(2, [0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert!(!t.is_finite());
+    let mut theta = vec![[0.0; 9]; 4];
+    assert!(BoltzmannTable::from_theta(theta.clone(), 1.0).is_finite());
+    theta[3][8] = f64::INFINITY;
+    assert!(!BoltzmannTable::from_theta(theta, 1.0).is_finite());
+}
