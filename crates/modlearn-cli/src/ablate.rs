@@ -236,6 +236,10 @@ pub fn main(args: AblateArgs) -> Result<()> {
     crate::limits::check_threads(args.threads)?;
     anyhow::ensure!(args.seeds > 0 && args.episodes > 0, "--seeds and --episodes must be at least 1");
     crate::limits::check_items("hand-fast episodes' rewards", args.eval_episodes as u64, 8)?;
+    for &motion in &args.motion {
+        let world = modlearn_sim::WorldConfig { motion, turns: args.turns, ..Default::default() };
+        crate::limits::check_default_world(&world, &[], args.modules, modlearn_sim::Pos::new(0, 0))?;
+    }
     let configs = configurations(args.dgaps);
     let total = configs.len() * args.motion.len();
     let mut md = String::new();

@@ -169,19 +169,33 @@ pub fn check_items(what: &str, count: u64, bytes_each: u64) -> Result<()> {
     check(&format!("{count} {what}"), &f)
 }
 
+/// The most a command reads from a file that is not a regular file (a pipe,
+/// a device), whose size cannot be known before reading.
+pub const MAX_STREAM_BYTES: u64 = 64 << 20;
+
 /// Reads a text file of `what` (a scenario, a policy, a trace, a config),
 /// refusing one larger than a quarter of the memory budget (its text and
-/// what it parses into must fit) and naming the file in every error.
+/// what it parses into must fit; a pipe or a device, at most
+/// [`MAX_STREAM_BYTES`]) and naming the file in every error.
 pub fn read_text(path: &Path, what: &str) -> Result<String> {
     let file = std::fs::File::open(path).with_context(|| format!("cannot read {what} {}", path.display()))?;
-    let limit = budget().bytes / 4;
+    let regular = file.metadata().map(|m| m.is_file()).unwrap_or(false);
+    let limit = if regular { budget().bytes / 4 } else { (budget().bytes / 4).min(MAX_STREAM_BYTES) };
+    if regular && file.metadata().is_ok_and(|m| m.len() > limit) {
+        bail!(
+            "{what} {} is larger than {}, a quarter of the memory limit ({}); raise it with --max-memory SIZE",
+            path.display(),
+            format_bytes(limit),
+            format_bytes(budget().bytes)
+        );
+    }
     let mut text = String::new();
     file.take(limit.saturating_add(1))
         .read_to_string(&mut text)
         .with_context(|| format!("cannot read {what} {}", path.display()))?;
     if text.len() as u64 > limit {
         bail!(
-            "{what} {} is larger than {}, a quarter of the memory limit ({}); raise it with --max-memory SIZE",
+            "{what} {} holds more than {} (not a regular file, or growing); a file of it would be read up to a quarter of the memory limit ({})",
             path.display(),
             format_bytes(limit),
             format_bytes(budget().bytes)

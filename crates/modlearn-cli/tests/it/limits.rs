@@ -52,6 +52,10 @@ fn the_issue_cases_are_clear_errors() {
     assert!(err.contains("--threads"), "{err}");
     let err = one_error(&["ablate", "--seeds", "10000000000", "--out", "/nonexistent/never"]);
     assert!(err.contains("seeds"), "{err}");
+    let err = one_error(&["ablate", "--modules", "1000000000", "--out", "/nonexistent/never"]);
+    assert!(err.contains("16777216"), "{err}");
+    let err = one_error(&["run", "--controller", "policy:/dev/zero"]);
+    assert!(err.contains("/dev/zero") && err.contains("not a regular file"), "{err}");
 }
 
 #[test]
