@@ -22,7 +22,7 @@ step "format and lints of crates/modlearn-py"
 
 step "the CLI binary, for the equality tests"
 (cd "$repo" && cargo build -q --release -p modlearn-cli)
-export MODLEARN_CLI="$repo/target/release/modlearn"
+export MODLEARN_CLI="${CARGO_TARGET_DIR:-$repo/target}/release/modlearn"
 
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT

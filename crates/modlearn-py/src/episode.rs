@@ -101,6 +101,10 @@ impl Episode {
     ) -> PyResult<Episode> {
         let opts = WorldOpts { modules, turns, motion, order, observation, ground, scenario };
         let world = opts.resolve()?.world()?;
+        if record {
+            let bytes = modlearn_sim::limits::trace_bytes(world.len(), world.obstacles().len(), world.config().turns);
+            crate::limits::check_items("bytes of the recorded trace", bytes, 1)?;
+        }
         Ok(Episode {
             stepper: Stepper::new(world),
             rng: rng_from_seed(seed),
@@ -225,6 +229,7 @@ impl Episode {
         if scale == 0 || scale > 256 {
             return Err(PyValueError::new_err("scale must be in 1..=256"));
         }
+        crate::limits::check_image(self.world(), scale)?;
         Ok(render_rgb(self.world(), scale).into_pyarray(py))
     }
 

@@ -112,7 +112,12 @@ fn run_seed(
         let t = Instant::now();
         trainer.run_until(next.min(episodes), |_| {});
         compute += t.elapsed().as_secs_f64();
+        // A diverged learner runs no further: stop with its error.
+        if let Some(e) = trainer.diverged() {
+            return Err(e.to_string());
+        }
     }
+    trainer.check_finite().map_err(|e| e.to_string())?;
     let actions = trainer.actions() - actions_before;
     let speed = if compute > 0.0 { actions as f64 / compute } else { 0.0 };
     Ok(Some(SeedRun::of(&trainer, compute, speed)))
@@ -177,6 +182,7 @@ pub fn train(
     let resolved = world.resolve()?;
     resolved.spec.build(None).map_err(value_error)?;
     let learn = learn.resolve(resolved.shape.len(), resolved.config.turns)?;
+    crate::limits::check_train(&resolved.spec, &learn, episodes, seeds.len(), threads)?;
     let stop = AtomicBool::new(false);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(value_error)?;
     let outcomes = detached(py, &stop, || {
@@ -286,6 +292,12 @@ pub fn run(
     }
     let resolved = world.resolve()?;
     let mut w = resolved.world()?;
+    crate::limits::check_items("episodes' rewards", episodes as u64, 8)?;
+    if trace {
+        let c = w.config();
+        let bytes = modlearn_sim::limits::trace_bytes(w.len(), w.obstacles().len(), c.turns);
+        crate::limits::check_items("bytes of the trace", bytes, 1)?;
+    }
     let mut ctrl = build_controller(&controller, &w)?;
     let stop = AtomicBool::new(false);
     let (rewards, wall, trace_text) = detached(py, &stop, || {

@@ -11,6 +11,7 @@
 
 mod episode;
 mod learn;
+mod limits;
 mod setup;
 mod vec;
 

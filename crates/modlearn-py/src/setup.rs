@@ -36,6 +36,7 @@ pub struct Resolved {
 
 impl Resolved {
     pub fn world(&self) -> PyResult<World> {
+        crate::limits::check_world(&self.config, &self.obstacles, &self.shape)?;
         World::new(self.config, &self.obstacles, &self.shape)
             .map_err(|e| PyValueError::new_err(format!("the start configuration is impossible: {e}")))
     }
@@ -79,6 +80,7 @@ impl WorldOpts {
                 }
                 let origin =
                     sc.and_then(|s| s.modules.iter().map(|p| p.x).min()).map(|x| Pos::new(x, 0)).unwrap_or_default();
+                crate::limits::check_default_world(&config, &obstacles, n, origin)?;
                 default_shape(n, origin)
             }
             (None, Some(s)) => {

@@ -107,6 +107,7 @@ impl VecEnvCore {
         }
         let opts = WorldOpts { modules, turns, motion, order, observation, ground, scenario };
         let world = opts.resolve()?.world()?;
+        crate::limits::check_copies(&world, num_envs)?;
         let n = world.len();
         let mode = world.config().observation;
         let slots = (0..num_envs as u64)
@@ -328,6 +329,7 @@ impl VecEnvCore {
         if scale == 0 || scale > 256 {
             return Err(PyValueError::new_err("scale must be in 1..=256"));
         }
+        crate::limits::check_image(s.world(), scale)?;
         Ok(crate::episode::render_rgb(s.world(), scale).into_pyarray(py))
     }
 

@@ -46,6 +46,8 @@ _UINT_KEYS = {
 _FLOAT_KEYS = {"alpha", "tau", "epsilon", "gamma", "q_alpha", "baseline", "tau_start", "share_params"}
 _U64_MAX = 2**64 - 1
 _U32_MAX = 2**32 - 1
+# As the Rust core (src/limits.rs) and the CLI: each seed keeps its rewards and policy.
+MAX_SEEDS = 1_000_000
 
 
 def check_keys(config: Dict[str, Any], known: Iterable[str], what: str) -> None:
@@ -149,6 +151,8 @@ def parse_seeds(value: Any) -> List[int]:
                 raise bad from None
             if hi < lo:
                 raise ValueError(f"empty seed range {value!r}")
+            if hi - lo + 1 > MAX_SEEDS:
+                raise ValueError(f"{hi - lo + 1} seeds is more than the limit of {MAX_SEEDS} seeds")
             return [as_uint("seed", x) for x in range(lo, hi + 1)]
         try:
             return [as_uint("seed", int(x.strip())) for x in s.split(",")]
