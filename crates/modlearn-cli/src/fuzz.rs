@@ -104,8 +104,9 @@ fn short_episode(mut world: World) {
     }
 }
 
-/// A training config file (`--config FILE.toml`): resolved as `modlearn
-/// train --config` resolves it, its limits checked; a resolved config
+/// A training config file (`--config FILE.toml`, with `--preset NAME` if
+/// its first line is `# preset NAME`): resolved as `modlearn train` resolves
+/// it, its limits checked; a resolved config
 /// written as `config.toml` must read back the same, and a small one trains
 /// for a few episodes.
 pub fn config(data: &[u8]) {
@@ -115,7 +116,9 @@ pub fn config(data: &[u8]) {
     if std::fs::write(&path, text).is_err() {
         return;
     }
-    let args = TrainArgs { config: Some(path.clone()), ..TrainArgs::default() };
+    // A first line `# preset NAME` (a TOML comment) adds `--preset NAME`.
+    let preset = text.lines().next().and_then(|l| l.strip_prefix("# preset ")).and_then(|p| p.trim().parse().ok());
+    let args = TrainArgs { config: Some(path.clone()), preset, ..TrainArgs::default() };
     let resolved = args.resolve();
     let _ = std::fs::remove_file(&path);
     let Ok(cfg) = resolved else { return };
