@@ -36,6 +36,19 @@ pub fn write(dir: &Path, seed: u64, checkpoint: &SeedCheckpoint) -> Result<()> {
     crate::output::write_rotating(&path(dir, seed), &previous_path(dir, seed), &bytes)
 }
 
+/// The trainer of a finished `seed` from its newest checkpoint in `dir`
+/// (for `merge`, which reads shard folders and changes nothing in them: no
+/// fallback to an older generation, whose results would be a shorter run's).
+pub fn load_finished(cfg: &ResolvedTrain, dir: &Path, seed: u64) -> Result<Trainer> {
+    let file = path(dir, seed);
+    let (trainer, _) = load_one(cfg, &file)?;
+    let (done, total) = (trainer.episodes_done(), cfg.run.episodes);
+    if done < total && !trainer.is_finished() {
+        bail!("{} holds seed {seed} at episode {done} of {total}: it has not finished", file.display());
+    }
+    Ok(trainer)
+}
+
 /// Reads one checkpoint file and resumes a trainer from it.
 fn load_one(cfg: &ResolvedTrain, file: &Path) -> Result<(Trainer, f64)> {
     let text = limits::read_text(file, "checkpoint")?;

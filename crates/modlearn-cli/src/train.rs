@@ -722,8 +722,7 @@ pub struct MergeArgs {
 /// Reads a finished seed back from its folder: rewards from the checkpoint,
 /// the rest from summary.json.
 fn load_seed(dir: &Path, seed: u64, cfg: &ResolvedTrain, summary: &serde_json::Value) -> Result<SeedRun> {
-    let (trainer, _) = checkpoint::load(cfg, dir, seed)?
-        .with_context(|| format!("{} has no checkpoint of seed {seed}", dir.display()))?;
+    let trainer = checkpoint::load_finished(cfg, dir, seed)?;
     let run = summary["runs"]
         .as_array()
         .and_then(|runs| runs.iter().find(|r| r["seed"].as_u64() == Some(seed)))

@@ -208,3 +208,18 @@ fn a_corrupt_checkpoint_falls_back_to_the_previous_generation() {
     let err = one_error(&["train", "--resume", p(&dir), "-q"]);
     assert!(err.contains("seed-1.json:") && err.contains("seed-1.prev.json:"), "{err}");
 }
+
+#[test]
+fn merge_refuses_a_corrupt_shard_and_changes_nothing_in_it() {
+    let dir = temp_dir("merge-corrupt");
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    let base = ["train", "--episodes", "200", "--seeds", "1..2", "--checkpoint-every", "100", "-q"];
+    ok(&[&base[..], &["--shard", "0/2", "--out", p(&a)]].concat());
+    ok(&[&base[..], &["--shard", "1/2", "--out", p(&b)]].concat());
+    let newest = b.join("checkpoints/seed-2.json");
+    let text = std::fs::read(&newest).unwrap();
+    std::fs::write(&newest, &text[..text.len() / 3]).unwrap();
+    let err = one_error(&["merge", p(&a), p(&b), "--out", p(&dir.join("m"))]);
+    assert!(err.contains("seed-2.json:1:") && err.contains("truncated"), "{err}");
+    assert!(newest.exists() && !b.join("checkpoints/seed-2.unusable.json").exists());
+}
