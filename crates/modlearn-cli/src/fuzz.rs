@@ -133,6 +133,11 @@ pub fn config(data: &[u8]) {
     if actions > FUZZ_ACTIONS {
         return;
     }
+    // IGAPS builds every stage's world before training: Σ sizes cells.
+    let stage_cells: usize = cfg.learn.schedule.iter().flatten().sum();
+    if stage_cells > 100 * FUZZ_MODULES {
+        return;
+    }
     let seed = cfg.run.seeds.first().copied().unwrap_or(1);
     let mut trainer = Trainer::new(&cfg.spec, &cfg.learn, seed).unwrap_or_else(|e| panic!("a resolved config: {e}"));
     trainer.run((FUZZ_ACTIONS / actions.max(1)).clamp(1, 3), |_| {});
