@@ -1,5 +1,6 @@
 //! `modlearn run`: episodes of a controller, and their reward.
 
+use crate::limits;
 use crate::output::{mean_std, write_atomic};
 use crate::policy::{CONTROLLERS, controller, rules_world_defaults};
 use crate::setup::Resolved;
@@ -40,6 +41,10 @@ pub fn main(args: RunArgs) -> Result<()> {
     rules_world_defaults(&args.controller, &mut world_args)?;
     let resolved = world_args.resolve()?;
     let mut world = resolved.world()?;
+    limits::check_items("episodes' rewards", args.episodes as u64, 8)?;
+    if args.trace.is_some() {
+        limits::check_trace(&world)?;
+    }
     let mut ctrl = controller(&args.controller, &world)?;
     let _ = CONTROLLERS;
     let mut rng = rng_from_seed(args.seed);
@@ -62,6 +67,8 @@ pub fn main(args: RunArgs) -> Result<()> {
 /// Prints the reward of a set of episodes, as text or JSON.
 pub fn report(args: &RunArgs, resolved: &Resolved, modules: usize, rewards: &[f64], wall: f64) {
     let (mean, std) = mean_std(rewards);
+    // One episode has no spread: `null` in JSON, said in words in text.
+    let std = std.is_finite().then_some(std);
     let turns = resolved.config.turns;
     if args.json {
         let v = serde_json::json!({
@@ -76,13 +83,21 @@ pub fn report(args: &RunArgs, resolved: &Resolved, modules: usize, rewards: &[f6
             "mean_reward": mean,
             "std_reward": std,
             "percent_of_t": percent_of_t(mean, turns),
-            "std_percent_of_t": percent_of_t(std, turns),
+            "std_percent_of_t": std.map(|s| percent_of_t(s, turns)),
             "wall_seconds": wall,
         });
         println!("{v}");
     } else {
+        let reward = match std {
+            Some(std) => format!(
+                "reward {mean:.3} ± {std:.3} ({:.1}% ± {:.1}% of T)",
+                percent_of_t(mean, turns),
+                percent_of_t(std, turns)
+            ),
+            None => format!("reward {mean:.3} ({:.1}% of T; one episode, so no spread)", percent_of_t(mean, turns)),
+        };
         println!(
-            "{} episode{} of `{}`, {} modules, T = {}, {} motion, {} timing: reward {:.3} ± {:.3} ({:.1}% ± {:.1}% of T)",
+            "{} episode{} of `{}`, {} modules, T = {}, {} motion, {} timing: {reward}",
             args.episodes,
             if args.episodes == 1 { "" } else { "s" },
             args.controller,
@@ -90,10 +105,6 @@ pub fn report(args: &RunArgs, resolved: &Resolved, modules: usize, rewards: &[f6
             turns,
             resolved.config.motion,
             resolved.config.timing,
-            mean,
-            std,
-            percent_of_t(mean, turns),
-            percent_of_t(std, turns)
         );
     }
 }

@@ -179,6 +179,8 @@ impl EpisodeCounts {
             }
             _ => coefficient,
         };
+        // The largest change of any θ, for the table's finiteness bookkeeping.
+        let mut largest = 0.0f64;
         for &o in &self.visited {
             let o = o as usize;
             let n = self.n[o];
@@ -214,7 +216,9 @@ impl EpisodeCounts {
                         }
                     }
                 }
-                table.add_row(o, &delta);
+                largest =
+                    delta.iter().fold(largest, |m, d| if m.is_nan() || d.is_nan() { f64::NAN } else { m.max(d.abs()) });
+                table.add_row_unchecked(o, &delta);
             }
             self.n[o] = 0;
             self.c[o] = [0; NUM_ACTIONS];
@@ -229,6 +233,10 @@ impl EpisodeCounts {
                     t.ny[o] = 0.0;
                 }
             }
+        }
+        if coefficient != 0.0 {
+            // A NaN change leaves `largest` NaN, which the bookkeeping checks too.
+            table.note_steps(largest, self.visited.iter().map(|&o| o as usize));
         }
         self.visited.clear();
     }

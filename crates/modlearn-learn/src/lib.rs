@@ -48,6 +48,7 @@ mod convergence;
 mod counts;
 mod error;
 mod gaps;
+pub mod limits;
 mod policy;
 mod policy_file;
 mod qlearn;
