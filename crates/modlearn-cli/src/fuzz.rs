@@ -343,3 +343,39 @@ fn expected_setup(config: &WorldConfig, obstacles: &[Pos], shape: &[Pos]) -> Res
     }
     if reference::is_connected(shape, config.motion) { Ok(()) } else { Err(()) }
 }
+
+/// A rule file (`--controller rules:FILE`, `verify`, `eval --rules`): parsed
+/// or refused with a line and column inside the text; a parsed rule set
+/// writes back to a text that reads back equal, expands to a table in both
+/// observation modes that agrees with its rules (first match wins, NOP when
+/// none matches), and runs as a controller.
+pub fn rules(data: &[u8]) {
+    setup();
+    let Ok(text) = std::str::from_utf8(data) else { return };
+    let set = match modlearn_gaits::parse(text) {
+        Ok(set) => set,
+        Err(e) => {
+            let lines = text.lines().count().max(1);
+            assert!(e.line >= 1 && e.line <= lines + 1 && e.column >= 1, "bad location in {e}");
+            return;
+        }
+    };
+    let again = modlearn_gaits::parse(&set.to_text("fuzz")).expect("a written rule file reads back");
+    assert_eq!(again, set, "a rule file does not read back equal");
+    for mode in [ObservationMode::Binary, ObservationMode::Ternary] {
+        if set.observation.is_some_and(|m| m != mode) {
+            continue;
+        }
+        let table = set.table(mode);
+        for o in (0..mode.size()).step_by(7) {
+            let o = modlearn_sim::Observation(o as u16);
+            let first = set.rules.iter().find(|r| r.pattern.matches(o, mode)).map_or(Action::Nop, |r| r.action);
+            assert_eq!(table.action(o), first, "observation {} expands to another action", o.0);
+        }
+        let motion = set.motion.unwrap_or_default();
+        let config = WorldConfig { motion, observation: mode, turns: 5, ..WorldConfig::default() };
+        let mut world = World::new(config, &[], &modlearn_sim::default_shape(6, Pos::new(0, 0))).expect("a world");
+        let mut controller = table;
+        world.run_episode(&mut controller, &mut rng_from_seed(1), &mut ());
+    }
+}

@@ -87,6 +87,17 @@ pub struct TrainArgs {
     /// baseline's share still to come) [default: episode]
     #[arg(long)]
     pub credit: Option<modlearn_learn::Credit>,
+    /// Late sharpening: from --tau-end-start on, the temperature goes to this
+    /// τ over --tau-end-episodes (linearly in 1/τ), α following it so the step
+    /// in θ/τ keeps its size (0 = off) [default: 0]
+    #[arg(long, allow_negative_numbers = true)]
+    pub tau_end: Option<f64>,
+    /// The episode at which late sharpening starts [default: 0]
+    #[arg(long)]
+    pub tau_end_start: Option<u64>,
+    /// The length of the late sharpening, in episodes [default: 0]
+    #[arg(long)]
+    pub tau_end_episodes: Option<u64>,
     /// Where θ starts: zero (the paper's), hand-fast or hand-shape (those
     /// rules at --init-strength), or policy:FILE (a saved policy's tables;
     /// a one-table policy starts every module of dgaps/qlearn) [default: zero]
@@ -102,6 +113,21 @@ pub struct TrainArgs {
     /// IGAPS: episode budget of each stage [default: 10000]
     #[arg(long)]
     pub stage_budget: Option<u64>,
+    /// IGAPS: no stage ends before this many episodes (0 = the paper's rule) [default: 0]
+    #[arg(long, value_name = "EPISODES")]
+    pub stage_min_episodes: Option<u64>,
+    /// IGAPS: which plateau ends a stage: plateau (the first, the paper's) or
+    /// learned (the first above the stage's first block by more than ε) [default: plateau]
+    #[arg(long)]
+    pub stage_end: Option<modlearn_learn::StageEnd>,
+    /// IGAPS: what a new stage resets: none or schedules (the learner's
+    /// clock and baseline: τ and α schedules start again) [default: none]
+    #[arg(long)]
+    pub stage_restart: Option<modlearn_learn::StageRestart>,
+    /// IGAPS: the last stage, once converged: stop (the run ends) or run-on
+    /// (it learns on until --episodes) [default: stop]
+    #[arg(long)]
+    pub last_stage: Option<modlearn_learn::LastStage>,
     /// Convergence: block length W in episodes [default: 100]
     #[arg(long)]
     pub block: Option<usize>,
@@ -288,10 +314,17 @@ impl TrainArgs {
             ("--q-alpha", self.q_alpha.is_some()),
             ("--exploration", self.exploration.is_some()),
             ("--credit", self.credit.is_some()),
+            ("--tau-end", self.tau_end.is_some()),
+            ("--tau-end-start", self.tau_end_start.is_some()),
+            ("--tau-end-episodes", self.tau_end_episodes.is_some()),
             ("--init", self.init.is_some()),
             ("--init-strength", self.init_strength.is_some()),
             ("--schedule", self.schedule.is_some()),
             ("--stage-budget", self.stage_budget.is_some()),
+            ("--stage-min-episodes", self.stage_min_episodes.is_some()),
+            ("--stage-end", self.stage_end.is_some()),
+            ("--stage-restart", self.stage_restart.is_some()),
+            ("--last-stage", self.last_stage.is_some()),
             ("--block", self.block.is_some()),
             ("--seed", self.seed.is_some()),
             ("--seeds", self.seeds.is_some()),
@@ -357,8 +390,15 @@ impl TrainArgs {
             exploration: self.exploration,
             schedule: self.schedule.clone(),
             stage_budget: self.stage_budget,
+            stage_min_episodes: self.stage_min_episodes,
+            stage_end: self.stage_end,
+            stage_restart: self.stage_restart,
+            last_stage: self.last_stage,
             block: self.block,
             credit: self.credit,
+            tau_end: self.tau_end,
+            tau_end_start: self.tau_end_start,
+            tau_end_episodes: self.tau_end_episodes,
             init: None,
             init_strength: self.init_strength,
         }

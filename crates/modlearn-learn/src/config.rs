@@ -10,6 +10,7 @@ use crate::error::LearnError;
 use crate::gaps::{Comm, GapsOptions, Normalize};
 use crate::policy::Mask;
 use crate::qlearn::QParams;
+use crate::stages::{LastStage, StageEnd, StageRestart};
 use crate::warm_start::{DEFAULT_INIT_STRENGTH, Init};
 
 /// The start shape of a [`WorldSpec`].
@@ -209,6 +210,14 @@ pub struct LearnConfig {
     pub schedule: Option<Vec<usize>>,
     /// Episode budget of each IGAPS stage.
     pub stage_budget: u64,
+    /// IGAPS: no stage ends before this many episodes (0 = the paper's rule).
+    pub stage_min_episodes: u64,
+    /// IGAPS: which plateau ends a stage.
+    pub stage_end: StageEnd,
+    /// IGAPS: what a new stage resets in the learner.
+    pub stage_restart: StageRestart,
+    /// IGAPS: what the last stage does once converged.
+    pub last_stage: LastStage,
     /// Q-learning parameters.
     pub q: QParams,
     /// The convergence measure's parameters.
@@ -232,6 +241,12 @@ pub struct LearnConfig {
     pub share_params: f64,
     /// Which reward each visit is credited with (`episode` = the paper's).
     pub credit: Credit,
+    /// Late sharpening to this temperature (0 = off; see [`GapsOptions::tau_end`]).
+    pub tau_end: f64,
+    /// The episode at which late sharpening starts.
+    pub tau_end_start: u64,
+    /// The length of the late sharpening, in episodes.
+    pub tau_end_episodes: u64,
     /// Where `θ` starts (SPEC section 8, warm start; `zero` = the paper's).
     pub init: Init,
     /// The strength `s` of a rule-table start (`init = hand-fast | hand-shape`).
@@ -286,6 +301,10 @@ impl Default for LearnConfig {
             mask: Mask::None,
             schedule: None,
             stage_budget: DEFAULT_STAGE_BUDGET,
+            stage_min_episodes: 0,
+            stage_end: StageEnd::Plateau,
+            stage_restart: StageRestart::None,
+            last_stage: LastStage::Stop,
             q: QParams::default(),
             convergence: ConvergenceConfig::default(),
             baseline: 0.0,
@@ -296,6 +315,9 @@ impl Default for LearnConfig {
             share_reward: 0,
             share_params: 0.0,
             credit: Credit::Episode,
+            tau_end: 0.0,
+            tau_end_start: 0,
+            tau_end_episodes: 0,
             init: Init::Zero,
             init_strength: DEFAULT_INIT_STRENGTH,
         }
@@ -355,6 +377,9 @@ impl LearnConfig {
             tau_episodes: self.tau_episodes,
             normalize: self.normalize,
             credit: self.credit,
+            tau_end: self.tau_end,
+            tau_end_start: self.tau_end_start,
+            tau_end_episodes: self.tau_end_episodes,
         }
     }
 
@@ -379,6 +404,9 @@ impl LearnConfig {
         positive("tau", self.tau)?;
         in_unit("baseline", self.baseline, false)?;
         in_unit("share_params", self.share_params, false)?;
+        if self.tau_end != 0.0 {
+            positive("tau_end", self.tau_end)?;
+        }
         if matches!(self.init, Init::HandFast | Init::HandShape) {
             positive("init_strength", self.init_strength)?;
         }
@@ -464,10 +492,24 @@ pub struct LearnOverrides {
     pub schedule: Option<Vec<usize>>,
     /// `stage_budget`.
     pub stage_budget: Option<u64>,
+    /// `stage_min_episodes`.
+    pub stage_min_episodes: Option<u64>,
+    /// `stage_end`.
+    pub stage_end: Option<StageEnd>,
+    /// `stage_restart`.
+    pub stage_restart: Option<StageRestart>,
+    /// `last_stage`.
+    pub last_stage: Option<LastStage>,
     /// `convergence.block`.
     pub block: Option<usize>,
     /// `credit`.
     pub credit: Option<Credit>,
+    /// `tau_end`.
+    pub tau_end: Option<f64>,
+    /// `tau_end_start`.
+    pub tau_end_start: Option<u64>,
+    /// `tau_end_episodes`.
+    pub tau_end_episodes: Option<u64>,
     /// `init`.
     pub init: Option<Init>,
     /// `init_strength`.
@@ -501,8 +543,15 @@ impl LearnOverrides {
             config.schedule = self.schedule.clone();
         }
         set(&mut config.stage_budget, &self.stage_budget);
+        set(&mut config.stage_min_episodes, &self.stage_min_episodes);
+        set(&mut config.stage_end, &self.stage_end);
+        set(&mut config.stage_restart, &self.stage_restart);
+        set(&mut config.last_stage, &self.last_stage);
         set(&mut config.convergence.block, &self.block);
         set(&mut config.credit, &self.credit);
+        set(&mut config.tau_end, &self.tau_end);
+        set(&mut config.tau_end_start, &self.tau_end_start);
+        set(&mut config.tau_end_episodes, &self.tau_end_episodes);
         set(&mut config.init, &self.init);
         set(&mut config.init_strength, &self.init_strength);
     }

@@ -82,6 +82,16 @@ pub struct GapsOptions {
     pub normalize: Normalize,
     /// Which reward each visit is credited with.
     pub credit: Credit,
+    /// Late sharpening (0 = off): from episode `tau_end_start` on, the
+    /// temperature goes from the final `τ` to `tau_end` over
+    /// `tau_end_episodes` episodes, linearly in `1/τ`, and `α` follows it
+    /// (`α τ_t / τ`), so that the policy sharpens towards its best actions
+    /// while the step in `θ/τ` stays the same size.
+    pub tau_end: f64,
+    /// The episode at which sharpening starts.
+    pub tau_end_start: u64,
+    /// The length of the sharpening, in episodes.
+    pub tau_end_episodes: u64,
 }
 
 impl GapsOptions {
@@ -90,8 +100,20 @@ impl GapsOptions {
         if self.alpha_decay == 0 { alpha } else { alpha / (1.0 + t as f64 / self.alpha_decay as f64) }
     }
 
+    /// The step size of episode `t` with late sharpening applied (`α τ_t / τ`).
+    pub fn sharpened_alpha_at(&self, alpha: f64, tau: f64, t: u64) -> f64 {
+        let a = self.alpha_at(alpha, t);
+        match self.sharpening(tau, t) {
+            Some(ratio) => a / ratio,
+            None => a,
+        }
+    }
+
     /// The temperature of episode `t` (from 0) for a final temperature `tau`.
     pub fn tau_at(&self, tau: f64, t: u64) -> f64 {
+        if let Some(ratio) = self.sharpening(tau, t) {
+            return tau / ratio;
+        }
         if self.tau_start <= 0.0 || t >= self.tau_episodes {
             return tau;
         }
@@ -100,8 +122,18 @@ impl GapsOptions {
         1.0 / inv
     }
 
+    /// During late sharpening, `τ / τ_t` at episode `t` (`1/τ_t` linear from
+    /// `1/τ` to `1/τ_end`).
+    fn sharpening(&self, tau: f64, t: u64) -> Option<f64> {
+        if self.tau_end <= 0.0 || t < self.tau_end_start {
+            return None;
+        }
+        let f = ((t - self.tau_end_start) as f64 / self.tau_end_episodes.max(1) as f64).min(1.0);
+        Some((1.0 - f) + f * tau / self.tau_end)
+    }
+
     fn tau_scheduled(&self) -> bool {
-        self.tau_start > 0.0 && self.tau_episodes > 0
+        (self.tau_start > 0.0 && self.tau_episodes > 0) || self.tau_end > 0.0
     }
 }
 
@@ -137,14 +169,14 @@ impl LearnerState {
     /// The step `α_t · (R − b)` of the episode just run; then advances the
     /// clock and takes `reward` into the baseline.
     pub fn step(&mut self, options: &GapsOptions, alpha: f64, reward: f64) -> f64 {
-        let s = self.take_episode(options, alpha, reward);
+        let s = self.take_episode(options, alpha, 1.0, reward);
         s.alpha * s.advantage
     }
 
     /// The step of the episode just run (`α_t`, `R − b`, `R`); then advances
     /// the clock and takes `reward` into the baseline.
-    pub(crate) fn take_episode(&mut self, options: &GapsOptions, alpha: f64, reward: f64) -> Step {
-        let a = options.alpha_at(alpha, self.episodes);
+    pub(crate) fn take_episode(&mut self, options: &GapsOptions, alpha: f64, tau: f64, reward: f64) -> Step {
+        let a = options.sharpened_alpha_at(alpha, tau, self.episodes);
         let advantage = if options.baseline > 0.0 {
             let adv = reward - self.baseline.mean;
             self.baseline.push(reward, options.baseline);
@@ -300,14 +332,19 @@ impl Gaps {
         &mut self.visits
     }
 
-    /// A new IGAPS stage: same parameters, options and state, visits from zero.
-    pub(crate) fn next_stage(&mut self) {
+    /// A new IGAPS stage: same parameters and options, visits from zero;
+    /// with `restart`, also the clock and baseline (the schedules start again).
+    pub(crate) fn next_stage(&mut self, restart: bool) {
         self.visits.iter_mut().for_each(|v| *v = 0);
+        if restart {
+            self.state = LearnerState::default();
+            self.sync_tau();
+        }
     }
 
     /// Applies the update for the episode just run with global reward `reward`.
     pub fn update(&mut self, reward: f64) {
-        let step = self.state.take_episode(&self.options, self.alpha, reward);
+        let step = self.state.take_episode(&self.options, self.alpha, self.tau, reward);
         self.counts.apply_normalized(&mut self.table, step, self.options.normalize, &mut self.visits);
         self.sync_tau();
     }
@@ -525,7 +562,7 @@ impl Dgaps {
 
     fn apply(&mut self, rewards: &[f64]) {
         for m in 0..self.tables.len() {
-            let step = self.states[m].take_episode(&self.options, self.alpha, rewards[m]);
+            let step = self.states[m].take_episode(&self.options, self.alpha, self.tau, rewards[m]);
             self.counts[m].apply_normalized(&mut self.tables[m], step, self.options.normalize, &mut self.visits[m]);
         }
         self.sync_tau();

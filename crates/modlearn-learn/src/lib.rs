@@ -53,6 +53,7 @@ mod policy;
 mod policy_file;
 mod qlearn;
 mod rules;
+mod stages;
 mod summary;
 mod trainer;
 mod warm_start;
@@ -74,6 +75,7 @@ pub use policy_file::{
 };
 pub use qlearn::{Exploration, QLearning, QParams};
 pub use rules::{ExtractedRule, extract_rules, rules_to_table};
+pub use stages::{LastStage, StageEnd, StageRestart};
 pub use summary::{Aggregate, SeedRun, TrainSummary, final_mean_reward, mean_std, verdict_name};
 pub use trainer::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, Checkpoint, Progress, StageReport, Trainer};
 pub use warm_start::{DEFAULT_INIT_STRENGTH, Init, StartTables, start_from_policy, start_from_rules, table_from_rules};

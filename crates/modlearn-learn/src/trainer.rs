@@ -11,6 +11,7 @@ use crate::gaps::{Baseline, Dgaps, Gaps, LearnerState};
 use crate::policy::BoltzmannTable;
 use crate::policy_file::{POLICY_FORMAT, POLICY_VERSION, PolicyFile, PolicyTable, TableKind};
 use crate::qlearn::QLearning;
+use crate::stages::{LastStage, StageEnd, StageRestart};
 use crate::warm_start::{Init, StartTables, start_from_policy, start_from_rules};
 
 mod finite;
@@ -339,26 +340,35 @@ impl Trainer {
     fn igaps_bookkeeping(&mut self) {
         let w = self.params.block;
         let k = self.params.plateau_blocks;
-        let budget = self.config.stage_budget;
+        let eps = self.params.epsilon;
+        let c = &self.config;
         let Some(g) = self.igaps.as_mut() else { return };
+        let last = g.stages.len() == g.schedule.len();
+        let run_on = last && c.last_stage == LastStage::RunOn;
         let stage = g.stages.last_mut().expect("a stage");
         stage.episodes += 1;
         if stage.episodes % w as u64 == 0 {
             let end = self.rewards.len();
             let b = &self.rewards[end - w..end];
             g.block_means.push(b.iter().sum::<f64>() / w as f64);
-            if plateau_at_end(&g.block_means, &self.params) {
+            if !stage.converged
+                && stage.episodes >= c.stage_min_episodes
+                && plateau_at_end(&g.block_means, &self.params)
+            {
                 let blocks = g.block_means.len();
                 let first = (blocks - k) as u64 * w as u64;
-                let last = &g.block_means[blocks - k..];
-                stage.converged = true;
-                stage.episodes_to_convergence = Some(first);
-                stage.cumulative_episodes_to_convergence = Some(stage.start_episode + first);
-                stage.plateau_mean = Some(last.iter().sum::<f64>() / k as f64);
-                stage.ended = true;
+                let mean = g.block_means[blocks - k..].iter().sum::<f64>() / k as f64;
+                // `learned`: a flat start is not the end of a stage.
+                if c.stage_end == StageEnd::Plateau || mean > g.block_means[0] + eps {
+                    stage.converged = true;
+                    stage.episodes_to_convergence = Some(first);
+                    stage.cumulative_episodes_to_convergence = Some(stage.start_episode + first);
+                    stage.plateau_mean = Some(mean);
+                    stage.ended = !run_on;
+                }
             }
         }
-        if !stage.ended && stage.episodes >= budget {
+        if !stage.ended && !run_on && stage.episodes >= c.stage_budget {
             stage.ended = true;
         }
         if stage.ended {
@@ -373,7 +383,7 @@ impl Trainer {
             // The world was built once in `new`, so this cannot fail.
             self.world = self.spec.build(Some(modules)).expect("stage world");
             if let Learner::Gaps(l) = &mut self.learner {
-                l.next_stage();
+                l.next_stage(c.stage_restart == StageRestart::Schedules);
             }
         }
     }
@@ -391,11 +401,23 @@ impl Trainer {
                 let b = block_means(own, self.params.block);
                 let k = self.params.plateau_blocks;
                 let final_mean = (b.len() >= k).then(|| b[b.len() - k..].iter().sum::<f64>() / k as f64);
-                let verdict = match (g.finished && last.converged, last.cumulative_episodes_to_convergence) {
-                    (true, Some(episodes)) => {
-                        Convergence::Converged { episodes, plateau_mean: last.plateau_mean.unwrap_or(f64::NAN) }
+                let on_last = g.stages.len() == g.schedule.len();
+                let verdict = if self.config.last_stage == LastStage::RunOn && on_last {
+                    // The last stage learned on past its plateau: SPEC section
+                    // 9's verdict on its own rewards, counted from the run's start.
+                    match convergence(own, self.params).convergence {
+                        Convergence::Converged { episodes, plateau_mean } => {
+                            Convergence::Converged { episodes: last.start_episode + episodes, plateau_mean }
+                        }
+                        other => other,
                     }
-                    _ => Convergence::DidNotConverge,
+                } else {
+                    match (g.finished && last.converged, last.cumulative_episodes_to_convergence) {
+                        (true, Some(episodes)) => {
+                            Convergence::Converged { episodes, plateau_mean: last.plateau_mean.unwrap_or(f64::NAN) }
+                        }
+                        _ => Convergence::DidNotConverge,
+                    }
                 };
                 ConvergenceReport { convergence: verdict, block_means: b, final_mean }
             }

@@ -6,8 +6,8 @@
 
 use crate::setup::{Resolved, WorldOpts};
 use modlearn_learn::{
-    Algo, EvalMode, Exploration, LearnConfig, LearnOverrides, Mask, Normalize, PolicyFile, Preset, SeedRun,
-    TrainSummary, Trainer, mean_std,
+    Algo, Credit, EvalMode, Exploration, Init, LastStage, LearnConfig, LearnOverrides, Mask, Normalize, PolicyFile,
+    Preset, SeedRun, StageEnd, StageRestart, TrainSummary, Trainer, mean_std,
 };
 use modlearn_sim::{
     Controller, ObservationMode, RandomController, RuleTable, TraceWriter, World, percent_of_t, rng_from_seed,
@@ -40,6 +40,19 @@ pub struct LearnOpts {
     pub normalize: Option<String>,
     pub share_reward: Option<u32>,
     pub share_params: Option<f64>,
+    pub stage_min_episodes: Option<u64>,
+    pub stage_end: Option<String>,
+    pub stage_restart: Option<String>,
+    pub last_stage: Option<String>,
+    pub credit: Option<String>,
+    pub tau_end: Option<f64>,
+    pub tau_end_start: Option<u64>,
+    pub tau_end_episodes: Option<u64>,
+    pub init: Option<String>,
+    pub init_strength: Option<f64>,
+    /// The text of the policy file of `init = "policy:FILE"` (the Python
+    /// side reads the file).
+    pub init_policy_json: Option<String>,
 }
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
@@ -78,7 +91,17 @@ impl LearnOpts {
             exploration: parse::<Exploration>(&self.exploration)?,
             schedule: self.schedule.clone(),
             stage_budget: self.stage_budget,
+            stage_min_episodes: self.stage_min_episodes,
+            stage_end: parse::<StageEnd>(&self.stage_end)?,
+            stage_restart: parse::<StageRestart>(&self.stage_restart)?,
+            last_stage: parse::<LastStage>(&self.last_stage)?,
             block: self.block,
+            credit: parse::<Credit>(&self.credit)?,
+            tau_end: self.tau_end,
+            tau_end_start: self.tau_end_start,
+            tau_end_episodes: self.tau_end_episodes,
+            init: parse::<Init>(&self.init)?,
+            init_strength: self.init_strength,
         }
         .apply(&mut l);
         // As the CLI: every default made explicit (this changes no number).
@@ -96,11 +119,12 @@ impl LearnOpts {
 fn run_seed(
     resolved: &Resolved,
     learn: &LearnConfig,
+    start: Option<&PolicyFile>,
     episodes: u64,
     seed: u64,
     stop: &AtomicBool,
 ) -> Result<Option<SeedRun>, String> {
-    let mut trainer = Trainer::new(&resolved.spec, learn, seed).map_err(|e| e.to_string())?;
+    let mut trainer = Trainer::new_from_policy(&resolved.spec, learn, seed, start).map_err(|e| e.to_string())?;
     let block = learn.convergence.block.max(1) as u64;
     let actions_before = trainer.actions();
     let mut compute = 0.0;
@@ -181,13 +205,28 @@ pub fn train(
     }
     let resolved = world.resolve()?;
     resolved.spec.build(None).map_err(value_error)?;
+    let start = match (&learn.init_policy_json, &learn.init) {
+        (Some(json), _) => {
+            let p: PolicyFile = serde_json::from_str(json)
+                .map_err(|e| value_error(format!("init: not a modlearn policy file: {e}")))?;
+            Some(p)
+        }
+        (None, Some(i)) if i.starts_with("policy:") => {
+            return Err(value_error("init = policy:FILE needs the policy (the Python side reads FILE)"));
+        }
+        _ => None,
+    };
     let learn = learn.resolve(resolved.shape.len(), resolved.config.turns)?;
+    if let Some(p) = &start {
+        modlearn_learn::start_from_policy(p, learn.algo, resolved.spec.modules(), resolved.spec.config.observation)
+            .map_err(value_error)?;
+    }
     crate::limits::check_train(&resolved.spec, &learn, episodes, seeds.len(), threads)?;
     let stop = AtomicBool::new(false);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(value_error)?;
     let outcomes = detached(py, &stop, || {
         pool.install(|| {
-            seeds.par_iter().map(|&seed| run_seed(&resolved, &learn, episodes, seed, &stop)).collect::<Vec<_>>()
+            seeds.par_iter().map(|&seed| run_seed(&resolved, &learn, start.as_ref(), episodes, seed, &stop)).collect::<Vec<_>>()
         })
     })?;
     let mut runs = Vec::new();

@@ -25,7 +25,9 @@ use setup::WorldOpts;
     algo=None, alpha=None, tau=None, mask=None, epsilon=None, gamma=None, q_alpha=None, exploration=None,
     schedule=None, stage_budget=None, block=None,
     preset=None, baseline=None, alpha_decay=None, tau_start=None, tau_episodes=None, normalize=None,
-    share_reward=None, share_params=None,
+    share_reward=None, share_params=None, stage_min_episodes=None, stage_end=None, stage_restart=None,
+    last_stage=None, credit=None, tau_end=None, tau_end_start=None, tau_end_episodes=None,
+    init=None, init_strength=None, init_policy_json=None,
     modules=None, turns=None, motion=None, order=None, observation=None, ground=None, timing=None, scenario=None))]
 #[allow(clippy::too_many_arguments)]
 fn train(
@@ -54,6 +56,17 @@ fn train(
     normalize: Option<String>,
     share_reward: Option<u32>,
     share_params: Option<f64>,
+    stage_min_episodes: Option<u64>,
+    stage_end: Option<String>,
+    stage_restart: Option<String>,
+    last_stage: Option<String>,
+    credit: Option<String>,
+    tau_end: Option<f64>,
+    tau_end_start: Option<u64>,
+    tau_end_episodes: Option<u64>,
+    init: Option<String>,
+    init_strength: Option<f64>,
+    init_policy_json: Option<String>,
     modules: Option<usize>,
     turns: Option<u32>,
     motion: Option<String>,
@@ -84,6 +97,17 @@ fn train(
         normalize,
         share_reward,
         share_params,
+        stage_min_episodes,
+        stage_end,
+        stage_restart,
+        last_stage,
+        credit,
+        tau_end,
+        tau_end_start,
+        tau_end_episodes,
+        init,
+        init_strength,
+        init_policy_json,
     };
     learn::train(py, world, learn, episodes, seeds, threads, with_rewards, with_policy)
 }

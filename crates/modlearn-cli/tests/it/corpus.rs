@@ -45,3 +45,8 @@ fn trace_corpus() {
 fn world_corpus() {
     replay("world", modlearn_cli::fuzz::world);
 }
+
+#[test]
+fn rules_corpus() {
+    replay("rules", modlearn_cli::fuzz::rules);
+}

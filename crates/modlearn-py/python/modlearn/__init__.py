@@ -66,8 +66,13 @@ def train(
     ``epsilon``, ``gamma``, ``q_alpha``, ``exploration``, ``schedule``,
     ``stage_budget``, ``block``, and the ``best`` preset's ``preset``,
     ``baseline``, ``alpha_decay``, ``tau_start``, ``tau_episodes``,
-    ``normalize``, ``share_reward``, ``share_params``; see docs/learning.md). The GIL is released while training; Ctrl-C
-    stops at the next block of episodes and raises KeyboardInterrupt.
+    ``normalize``, ``share_reward``, ``share_params``, and ``credit``,
+    ``tau_end``, ``tau_end_start``, ``tau_end_episodes``; see
+    docs/learning.md). ``init`` is where θ starts (``"zero"``,
+    ``"hand-fast"``, ``"hand-shape"`` at ``init_strength``, or
+    ``"policy:FILE"``, a saved policy file). The GIL is released while
+    training; Ctrl-C stops at the next block of episodes and raises
+    KeyboardInterrupt.
 
     ``with_rewards`` adds each seed's per-episode rewards to its entry of
     ``runs`` (``"rewards"``), ``with_policy`` its learned policy file
@@ -79,6 +84,14 @@ def train(
         raise ValueError("give seed or seeds, not both")
     seed_list = [_config.as_uint("seed", seed)] if seed is not None else (_config.parse_seeds(seeds) if seeds is not None else [1])
     kwargs = _config.typed(dict(config, algo=_config.as_str("algo", algo)))
+    init = kwargs.get("init")
+    if isinstance(init, str) and init.startswith("policy:"):
+        path = init[len("policy:"):]
+        try:
+            with open(path, encoding="utf-8") as f:
+                kwargs["init_policy_json"] = f.read()
+        except OSError as e:
+            raise ValueError(f"init = {init}: cannot read the policy: {e}") from None
     text = _train(
         episodes=_config.as_uint("episodes", episodes),
         seeds=seed_list,

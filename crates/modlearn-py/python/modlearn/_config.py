@@ -36,14 +36,29 @@ LEARN_KEYS = (
     "normalize",
     "share_reward",
     "share_params",
+    "stage_min_episodes",
+    "stage_end",
+    "stage_restart",
+    "last_stage",
+    "credit",
+    "tau_end",
+    "tau_end_start",
+    "tau_end_episodes",
+    "init",
+    "init_strength",
 )
 
-_STR_KEYS = {"motion", "order", "observation", "ground", "timing", "algo", "mask", "exploration", "preset", "normalize"}
+_STR_KEYS = {
+    "motion", "order", "observation", "ground", "timing", "algo", "mask", "exploration", "preset", "normalize",
+    "credit", "init", "stage_end", "stage_restart", "last_stage",
+}
 _UINT_KEYS = {
     "modules", "turns", "stage_budget", "block", "episodes", "threads", "seed",
-    "alpha_decay", "tau_episodes", "share_reward",
+    "alpha_decay", "tau_episodes", "share_reward", "tau_end_start", "tau_end_episodes", "stage_min_episodes",
 }
-_FLOAT_KEYS = {"alpha", "tau", "epsilon", "gamma", "q_alpha", "baseline", "tau_start", "share_params"}
+_FLOAT_KEYS = {
+    "alpha", "tau", "epsilon", "gamma", "q_alpha", "baseline", "tau_start", "share_params", "tau_end", "init_strength",
+}
 _U64_MAX = 2**64 - 1
 _U32_MAX = 2**32 - 1
 # As the Rust core (src/limits.rs) and the CLI: each seed keeps its rewards and policy.
