@@ -128,6 +128,11 @@ pub struct TrainArgs {
     /// (it learns on until --episodes) [default: stop]
     #[arg(long)]
     pub last_stage: Option<modlearn_learn::LastStage>,
+    /// IGAPS: each new stage starts from the last θ times this factor in
+    /// (0, 1] (1 = the paper's; less softens the policy so the larger robot
+    /// explores again) [default: 1]
+    #[arg(long, value_name = "FACTOR")]
+    pub stage_soften: Option<f64>,
     /// Convergence: block length W in episodes [default: 100]
     #[arg(long)]
     pub block: Option<usize>,
@@ -325,6 +330,7 @@ impl TrainArgs {
             ("--stage-end", self.stage_end.is_some()),
             ("--stage-restart", self.stage_restart.is_some()),
             ("--last-stage", self.last_stage.is_some()),
+            ("--stage-soften", self.stage_soften.is_some()),
             ("--block", self.block.is_some()),
             ("--seed", self.seed.is_some()),
             ("--seeds", self.seeds.is_some()),
@@ -394,6 +400,7 @@ impl TrainArgs {
             stage_end: self.stage_end,
             stage_restart: self.stage_restart,
             last_stage: self.last_stage,
+            stage_soften: self.stage_soften,
             block: self.block,
             credit: self.credit,
             tau_end: self.tau_end,

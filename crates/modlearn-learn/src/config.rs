@@ -184,7 +184,15 @@ pub const BEST_ALPHA_DECAY: u64 = 0;
 /// Temperature schedule start of the `best` preset.
 pub const BEST_TAU_START: f64 = 2.0;
 /// Temperature schedule length of the `best` preset.
-pub const BEST_TAU_EPISODES: u64 = 5_000;
+pub const BEST_TAU_EPISODES: u64 = 10_000;
+/// Late sharpening of the `best` preset (GAPS, IGAPS): to this τ ...
+pub const BEST_TAU_END: f64 = 0.25;
+/// ... from this episode ...
+pub const BEST_TAU_END_START: u64 = 14_000;
+/// ... over this many episodes (so the last 1,500 of a 20,000-episode run are sharp).
+pub const BEST_TAU_END_EPISODES: u64 = 4_500;
+/// IGAPS stages of the `best` preset start from the last θ times this factor.
+pub const BEST_STAGE_SOFTEN: f64 = 0.5;
 /// DGAPS reward gossip rounds of the `best` preset.
 pub const BEST_SHARE_REWARD: u32 = 10;
 /// DGAPS parameter mixing of the `best` preset.
@@ -218,6 +226,10 @@ pub struct LearnConfig {
     pub stage_restart: StageRestart,
     /// IGAPS: what the last stage does once converged.
     pub last_stage: LastStage,
+    /// IGAPS: each new stage starts from the previous stage's `θ` times
+    /// this factor (1 = the paper's; below 1 softens the policy, so that the
+    /// larger robot explores again instead of keeping a small robot's habits).
+    pub stage_soften: f64,
     /// Q-learning parameters.
     pub q: QParams,
     /// The convergence measure's parameters.
@@ -305,6 +317,7 @@ impl Default for LearnConfig {
             stage_end: StageEnd::Plateau,
             stage_restart: StageRestart::None,
             last_stage: LastStage::Stop,
+            stage_soften: 1.0,
             q: QParams::default(),
             convergence: ConvergenceConfig::default(),
             baseline: 0.0,
@@ -358,10 +371,25 @@ impl LearnConfig {
                     normalize: Normalize::None,
                     ..base
                 };
-                if algo == Algo::Dgaps {
-                    c.alpha = BEST_DGAPS_ALPHA;
-                    c.share_reward = BEST_SHARE_REWARD;
-                    c.share_params = BEST_SHARE_PARAMS;
+                match algo {
+                    Algo::Dgaps => {
+                        c.alpha = BEST_DGAPS_ALPHA;
+                        c.share_reward = BEST_SHARE_REWARD;
+                        c.share_params = BEST_SHARE_PARAMS;
+                    }
+                    Algo::Gaps | Algo::Igaps => {
+                        c.credit = Credit::ToGo;
+                        c.tau_end = BEST_TAU_END;
+                        c.tau_end_start = BEST_TAU_END_START;
+                        c.tau_end_episodes = BEST_TAU_END_EPISODES;
+                    }
+                    Algo::QLearning => {}
+                }
+                if algo == Algo::Igaps {
+                    c.normalize = Normalize::Episode;
+                    c.stage_end = StageEnd::Learned;
+                    c.last_stage = LastStage::RunOn;
+                    c.stage_soften = BEST_STAGE_SOFTEN;
                 }
                 c
             }
@@ -404,6 +432,9 @@ impl LearnConfig {
         positive("tau", self.tau)?;
         in_unit("baseline", self.baseline, false)?;
         in_unit("share_params", self.share_params, false)?;
+        if self.algo == Algo::Igaps {
+            in_unit("stage_soften", self.stage_soften, true)?;
+        }
         if self.tau_end != 0.0 {
             positive("tau_end", self.tau_end)?;
         }
@@ -500,6 +531,8 @@ pub struct LearnOverrides {
     pub stage_restart: Option<StageRestart>,
     /// `last_stage`.
     pub last_stage: Option<LastStage>,
+    /// `stage_soften`.
+    pub stage_soften: Option<f64>,
     /// `convergence.block`.
     pub block: Option<usize>,
     /// `credit`.
@@ -547,6 +580,7 @@ impl LearnOverrides {
         set(&mut config.stage_end, &self.stage_end);
         set(&mut config.stage_restart, &self.stage_restart);
         set(&mut config.last_stage, &self.last_stage);
+        set(&mut config.stage_soften, &self.stage_soften);
         set(&mut config.convergence.block, &self.block);
         set(&mut config.credit, &self.credit);
         set(&mut config.tau_end, &self.tau_end);

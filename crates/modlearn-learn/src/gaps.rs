@@ -334,8 +334,14 @@ impl Gaps {
 
     /// A new IGAPS stage: same parameters and options, visits from zero;
     /// with `restart`, also the clock and baseline (the schedules start again).
-    pub(crate) fn next_stage(&mut self, restart: bool) {
+    pub(crate) fn next_stage(&mut self, restart: bool, soften: f64) {
         self.visits.iter_mut().for_each(|v| *v = 0);
+        if soften != 1.0 {
+            for o in 0..self.table.obs_size() {
+                let row = self.table.row(o).map(|t| t * soften);
+                self.table.set_row(o, row);
+            }
+        }
         if restart {
             self.state = LearnerState::default();
             self.sync_tau();

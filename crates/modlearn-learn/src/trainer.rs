@@ -383,7 +383,7 @@ impl Trainer {
             // The world was built once in `new`, so this cannot fail.
             self.world = self.spec.build(Some(modules)).expect("stage world");
             if let Learner::Gaps(l) = &mut self.learner {
-                l.next_stage(c.stage_restart == StageRestart::Schedules);
+                l.next_stage(c.stage_restart == StageRestart::Schedules, c.stage_soften);
             }
         }
     }

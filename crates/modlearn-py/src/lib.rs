@@ -26,7 +26,7 @@ use setup::WorldOpts;
     schedule=None, stage_budget=None, block=None,
     preset=None, baseline=None, alpha_decay=None, tau_start=None, tau_episodes=None, normalize=None,
     share_reward=None, share_params=None, stage_min_episodes=None, stage_end=None, stage_restart=None,
-    last_stage=None, credit=None, tau_end=None, tau_end_start=None, tau_end_episodes=None,
+    last_stage=None, stage_soften=None, credit=None, tau_end=None, tau_end_start=None, tau_end_episodes=None,
     init=None, init_strength=None, init_policy_json=None,
     modules=None, turns=None, motion=None, order=None, observation=None, ground=None, timing=None, scenario=None))]
 #[allow(clippy::too_many_arguments)]
@@ -60,6 +60,7 @@ fn train(
     stage_end: Option<String>,
     stage_restart: Option<String>,
     last_stage: Option<String>,
+    stage_soften: Option<f64>,
     credit: Option<String>,
     tau_end: Option<f64>,
     tau_end_start: Option<u64>,
@@ -101,6 +102,7 @@ fn train(
         stage_end,
         stage_restart,
         last_stage,
+        stage_soften,
         credit,
         tau_end,
         tau_end_start,

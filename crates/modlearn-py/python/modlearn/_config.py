@@ -40,6 +40,7 @@ LEARN_KEYS = (
     "stage_end",
     "stage_restart",
     "last_stage",
+    "stage_soften",
     "credit",
     "tau_end",
     "tau_end_start",
@@ -57,7 +58,7 @@ _UINT_KEYS = {
     "alpha_decay", "tau_episodes", "share_reward", "tau_end_start", "tau_end_episodes", "stage_min_episodes",
 }
 _FLOAT_KEYS = {
-    "alpha", "tau", "epsilon", "gamma", "q_alpha", "baseline", "tau_start", "share_params", "tau_end", "init_strength",
+    "alpha", "tau", "epsilon", "gamma", "q_alpha", "baseline", "tau_start", "share_params", "tau_end", "init_strength", "stage_soften",
 }
 _U64_MAX = 2**64 - 1
 _U32_MAX = 2**32 - 1

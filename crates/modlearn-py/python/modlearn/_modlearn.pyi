@@ -157,6 +157,7 @@ def train(
     stage_end: Optional[str] = None,
     stage_restart: Optional[str] = None,
     last_stage: Optional[str] = None,
+    stage_soften: Optional[float] = None,
     credit: Optional[str] = None,
     tau_end: Optional[float] = None,
     tau_end_start: Optional[int] = None,
