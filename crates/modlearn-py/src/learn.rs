@@ -228,7 +228,10 @@ pub fn train(
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(value_error)?;
     let outcomes = detached(py, &stop, || {
         pool.install(|| {
-            seeds.par_iter().map(|&seed| run_seed(&resolved, &learn, start.as_ref(), episodes, seed, &stop)).collect::<Vec<_>>()
+            seeds
+                .par_iter()
+                .map(|&seed| run_seed(&resolved, &learn, start.as_ref(), episodes, seed, &stop))
+                .collect::<Vec<_>>()
         })
     })?;
     let mut runs = Vec::new();
