@@ -197,6 +197,8 @@ pub const BEST_STAGE_SOFTEN: f64 = 0.5;
 pub const BEST_SHARE_REWARD: u32 = 10;
 /// DGAPS parameter mixing of the `best` preset.
 pub const BEST_SHARE_PARAMS: f64 = 1.0;
+/// The run length `--preset best`'s episode-counted schedules were tuned for.
+pub const BEST_EPISODES: u64 = 20_000;
 
 /// Default episode budget of one IGAPS stage.
 pub const DEFAULT_STAGE_BUDGET: u64 = 10_000;
@@ -396,6 +398,28 @@ impl LearnConfig {
         }
     }
 
+    /// This configuration with every episode-counted schedule (the
+    /// temperature schedule, late sharpening, α decay and IGAPS's least stage
+    /// length) scaled by `episodes / BEST_EPISODES`, so that a run of
+    /// `episodes` goes through them in the proportions of a
+    /// [`BEST_EPISODES`]-episode run (for robots so large that a run gets
+    /// fewer episodes, or for a short look). The identity at `BEST_EPISODES`.
+    pub fn fit_to(mut self, episodes: u64) -> LearnConfig {
+        let scale = |n: &mut u64| *n = ((*n as u128 * episodes as u128) / BEST_EPISODES as u128) as u64;
+        scale(&mut self.tau_episodes);
+        scale(&mut self.tau_end_start);
+        scale(&mut self.tau_end_episodes);
+        scale(&mut self.alpha_decay);
+        scale(&mut self.stage_min_episodes);
+        if self.tau_start > 0.0 && self.tau_episodes == 0 {
+            self.tau_episodes = 1;
+        }
+        if self.tau_end > 0.0 && self.tau_end_episodes == 0 {
+            self.tau_end_episodes = 1;
+        }
+        self
+    }
+
     /// The GAPS-family ingredients of this configuration.
     pub fn gaps_options(&self) -> GapsOptions {
         GapsOptions {
@@ -588,5 +612,24 @@ impl LearnOverrides {
         set(&mut config.tau_end_episodes, &self.tau_end_episodes);
         set(&mut config.init, &self.init);
         set(&mut config.init_strength, &self.init_strength);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fit_to_scales_the_episode_schedules_and_is_the_identity_at_the_tuned_length() {
+        let best = LearnConfig::preset(Preset::Best, Algo::Igaps);
+        assert_eq!(best.clone().fit_to(BEST_EPISODES), best);
+        let half = best.clone().fit_to(BEST_EPISODES / 2);
+        assert_eq!(half.tau_episodes, best.tau_episodes / 2);
+        assert_eq!(half.tau_end_start, best.tau_end_start / 2);
+        assert_eq!(half.stage_min_episodes, best.stage_min_episodes / 2);
+        assert_eq!((half.alpha, half.tau, half.tau_end), (best.alpha, best.tau, best.tau_end));
+        // A schedule never collapses to zero length while it is switched on.
+        let tiny = best.clone().fit_to(1);
+        assert!(tiny.tau_episodes >= 1 && tiny.tau_end_episodes >= 1);
     }
 }

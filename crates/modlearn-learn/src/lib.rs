@@ -10,6 +10,9 @@
 //!   [`WorldSpec`] and a [`LearnConfig`], with [`Checkpoint`]s and the learned
 //!   [`PolicyFile`], which turns back into a controller for evaluation.
 //! - [`extract_rules`]: the deterministic rules of a learned table.
+//! - [`stats`]: statistics over seeds as the field reports them (IQM,
+//!   stratified-bootstrap intervals, performance profiles, probability of
+//!   improvement), bit-identical on every machine.
 //!
 //! This crate knows nothing of files or the command line: everything comes
 //! in and goes out as values (serde-serialisable where it is data).
@@ -54,14 +57,16 @@ mod policy_file;
 mod qlearn;
 mod rules;
 mod stages;
+pub mod stats;
 mod summary;
 mod trainer;
 mod warm_start;
 
 pub use config::{
-    Algo, BEST_ALPHA, BEST_ALPHA_DECAY, BEST_BASELINE, BEST_DGAPS_ALPHA, BEST_SHARE_PARAMS, BEST_SHARE_REWARD,
-    BEST_STAGE_SOFTEN, BEST_TAU_END, BEST_TAU_END_EPISODES, BEST_TAU_END_START, BEST_TAU_EPISODES, BEST_TAU_START,
-    ConvergenceConfig, DEFAULT_ALPHA, DEFAULT_STAGE_BUDGET, LearnConfig, LearnOverrides, Preset, ShapeSpec, WorldSpec,
+    Algo, BEST_ALPHA, BEST_ALPHA_DECAY, BEST_BASELINE, BEST_DGAPS_ALPHA, BEST_EPISODES, BEST_SHARE_PARAMS,
+    BEST_SHARE_REWARD, BEST_STAGE_SOFTEN, BEST_TAU_END, BEST_TAU_END_EPISODES, BEST_TAU_END_START, BEST_TAU_EPISODES,
+    BEST_TAU_START, ConvergenceConfig, DEFAULT_ALPHA, DEFAULT_STAGE_BUDGET, LearnConfig, LearnOverrides, Preset,
+    ShapeSpec, WorldSpec,
 };
 pub use convergence::{
     Convergence, ConvergenceParams, ConvergenceReport, block_means, convergence, is_plateau, plateau_at_end,
