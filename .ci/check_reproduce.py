@@ -10,15 +10,15 @@ if not report.exists():
     problems.append("no REPORT.md")
 else:
     text = report.read_text()
-    for section in ["Table I", "Figure 2", "Figure 3", "Figure 4", "Section V.C", "Table II", "Table III", "sliding"]:
-        if section not in text:
+    for section in ["Summary", "Table I", "Sensitivity", "Figure 2", "Figure 3", "Figure 4", "Section V.C", "Table II", "Table III", "sliding"]:
+        if f"## {section}" not in text and f"`{section}`" not in text:
             problems.append(f"REPORT.md has no {section} section")
     for link in [l.split("](")[1].split(")")[0] for l in text.splitlines() if "](plots/" in l]:
         if not (out / link).exists():
             problems.append(f"REPORT.md links a missing {link}")
 
 plots = sorted((out / "plots").glob("*.png"))
-if len(plots) < 5:
+if len(plots) < 10:
     problems.append(f"only {len(plots)} PNG plots")
 for png in plots:
     data = png.read_bytes()
@@ -33,7 +33,7 @@ for png in plots:
         problems.append(f"{svg} missing or empty")
 
 csvs = sorted(out.glob("data/*.csv")) + sorted(out.glob("curves/*.csv"))
-if len(csvs) < 10:
+if len(csvs) < 40:
     problems.append(f"only {len(csvs)} CSV files")
 for path in csvs:
     rows = list(csv.reader(path.open()))

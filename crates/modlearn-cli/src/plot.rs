@@ -20,18 +20,22 @@ pub struct Plot<'a> {
     pub series: Vec<Series>,
     /// Log scale on y.
     pub log_y: bool,
+    /// Log scale on x (for robot sizes from a few to a thousand).
+    pub log_x: bool,
     /// Where the legend goes.
     pub legend: SeriesLabelPosition,
 }
 
 const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
-const COLORS: [RGBColor; 6] = [
+const COLORS: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(255, 127, 14),
     RGBColor(148, 103, 189),
     RGBColor(90, 90, 90),
+    RGBColor(23, 190, 207),
+    RGBColor(140, 86, 75),
 ];
 
 fn register() {
@@ -107,8 +111,10 @@ where
         y0 = if smallest.is_finite() { (smallest / 4.0).max(1.0) } else { 1.0 };
         y1 = (y1.max(y0 * 2.0)) * 1.4;
     } else {
-        let ypad = ((y1 - y0) * 0.08).max(0.5);
-        y0 = (y0 - ypad).min(0.0);
+        // Non-negative data (rewards, fractions) start at zero; the pad is a
+        // share of the range, so a fraction's axis ends near 1.
+        let ypad = if y1 > y0 { (y1 - y0) * 0.08 } else { 0.5 };
+        y0 = if y0 >= 0.0 { 0.0 } else { y0 - ypad };
         y1 += ypad;
     }
     let mut builder = ChartBuilder::on(&root);
@@ -134,7 +140,9 @@ where
                     .map_err(err)?
                     .label(s.name.as_str())
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
-                chart.draw_series(pts.iter().map(|p| Circle::new((p.0, p.1), 4, color.filled()))).map_err(err)?;
+                // A dense curve (a learning curve, a profile) is a line; a few points get markers.
+                let markers = if pts.len() <= 40 { &pts[..] } else { &pts[..0] };
+                chart.draw_series(markers.iter().map(|p| Circle::new((p.0, p.1), 4, color.filled()))).map_err(err)?;
                 chart
                     .draw_series(pts.iter().filter(|p| p.2.is_finite() && p.2 > 0.0).map(|p| {
                         let lo = if plot.log_y { (p.1 - p.2).max(y0) } else { p.1 - p.2 };
@@ -152,10 +160,12 @@ where
                 .map_err(err)?;
         }};
     }
-    if plot.log_y {
-        body!(builder.build_cartesian_2d((x0 - xpad)..(x1 + xpad), (y0..y1).log_scale()).map_err(err)?);
-    } else {
-        body!(builder.build_cartesian_2d((x0 - xpad)..(x1 + xpad), y0..y1).map_err(err)?);
+    let (xl, xr) = if plot.log_x { (x0.max(f64::MIN_POSITIVE) / 1.15, x1 * 1.15) } else { (x0 - xpad, x1 + xpad) };
+    match (plot.log_x, plot.log_y) {
+        (false, false) => body!(builder.build_cartesian_2d(xl..xr, y0..y1).map_err(err)?),
+        (false, true) => body!(builder.build_cartesian_2d(xl..xr, (y0..y1).log_scale()).map_err(err)?),
+        (true, false) => body!(builder.build_cartesian_2d((xl..xr).log_scale(), y0..y1).map_err(err)?),
+        (true, true) => body!(builder.build_cartesian_2d((xl..xr).log_scale(), (y0..y1).log_scale()).map_err(err)?),
     }
     root.present().map_err(err)?;
     Ok(())
