@@ -11,7 +11,7 @@ use crate::plot::{Plot, Series};
 use crate::train::SeedRun;
 use anyhow::Result;
 use modlearn_gaits::Gait;
-use modlearn_learn::{Algo, PolicyFile};
+use modlearn_learn::{Algo, LearnConfig, PolicyFile};
 use modlearn_sim::MotionModel;
 use plotters::chart::SeriesLabelPosition;
 use rayon::prelude::*;
@@ -38,8 +38,27 @@ pub(super) struct FigureFour {
     pub per_size: BTreeMap<usize, Vec<SeedRun>>,
     pub fast: Curve,
     pub learned: Curve,
+    /// The θ learned at `from` modules, run unchanged at `from` and every larger size.
+    pub transfer: Curve,
     /// The size whose θ starts the larger robots' learners.
     pub from: usize,
+}
+
+/// A warm-started learner goes on where its start ended: at the sharpened
+/// temperature of the `best` preset, without the temperature schedule and
+/// late sharpening that take a run from θ = 0 from soft to sharp (applied to
+/// a learned θ they would first blur it).
+fn continue_config(episodes: u64) -> LearnConfig {
+    let mut learn = best(Algo::Gaps, episodes);
+    if learn.tau_end > 0.0 {
+        learn.tau = learn.tau_end;
+    }
+    learn.tau_start = 0.0;
+    learn.tau_episodes = 0;
+    learn.tau_end = 0.0;
+    learn.tau_end_start = 0;
+    learn.tau_end_episodes = 0;
+    learn
 }
 
 /// Every size the figure evaluates at.
@@ -99,7 +118,7 @@ pub(super) fn run(ctx: &mut Ctx, nine: &[SeedRun], seeds: u64) -> Result<FigureF
         let runs = ctx.train_from(
             &format!("fig4-free-gaps-best-{n}-from-{from}"),
             &spec,
-            &best(Algo::Gaps, k),
+            &continue_config(k),
             &starts,
             k,
             &what,
@@ -118,11 +137,14 @@ pub(super) fn run(ctx: &mut Ctx, nine: &[SeedRun], seeds: u64) -> Result<FigureF
             Ok((n, mean_std(&r)))
         })
         .collect();
+    let larger: Vec<usize> = all.iter().copied().filter(|&n| n >= from && per_size.contains_key(&n)).collect();
+    let source_policies: Vec<PolicyFile> = sources.into_iter().map(|(_, pol)| pol).collect();
+    let transfer = policy_curve(ctx, &format!("gaps-best-{from}-unchanged"), &larger, &|_| source_policies.clone())?;
     let trained: Vec<usize> = per_size.keys().copied().collect();
     let learned = policy_curve(ctx, "gaps-best-same-size", &trained, &|n| {
         per_size[&n].iter().filter_map(|r| r.policy.clone()).collect()
     })?;
-    Ok(FigureFour { per_size, fast: fast?, learned, from })
+    Ok(FigureFour { per_size, fast: fast?, learned, transfer, from })
 }
 
 /// Figure 4's data, plot and paragraph; `ten` is the paper's 10-module policy curve.
@@ -140,9 +162,10 @@ pub(super) fn section(ctx: &Ctx, fig: &FigureFour, ladders: &Ladders) -> Result<
     let from = fig.from;
     let big = sizes(ctx).last().copied().unwrap_or(p.largest);
     let ten = policy_curve(ctx, "igaps-policy-of-10", &ten_at, &|_| ladders.ten.clone())?;
-    let curves: [(&str, &Curve); 5] = [
+    let curves: [(&str, &Curve); 6] = [
         ("hand_fast", &fig.fast),
         ("gaps_best_same_size", &fig.learned),
+        ("gaps_best_transfer", &fig.transfer),
         ("igaps_stage", &igaps),
         ("igaps_best_stage", &igaps_best),
         ("igaps_policy10", &ten),
@@ -170,6 +193,7 @@ pub(super) fn section(ctx: &Ctx, fig: &FigureFour, ladders: &Ladders) -> Result<
             series: vec![
                 Series { name: "hand-fast".into(), points: points(&fig.fast) },
                 Series { name: "GAPS best, learned at each size".into(), points: points(&fig.learned) },
+                Series { name: format!("GAPS best of {from} modules, unchanged"), points: points(&fig.transfer) },
                 Series { name: "IGAPS (each stage)".into(), points: points(&igaps) },
                 Series { name: "IGAPS best (each stage)".into(), points: points(&igaps_best) },
                 Series { name: "IGAPS policy of 10 modules".into(), points: points(&ten) },
@@ -184,7 +208,9 @@ pub(super) fn section(ctx: &Ctx, fig: &FigureFour, ladders: &Ladders) -> Result<
         "Paper: rewards decrease with size because locomotion over a substrate of peers takes longer; the best \
          hand-designed policy does only as well as the learned one. Ours: hand-fast; the `best` GAPS learned at each \
          size, from θ = 0 at {} modules and from the θ the same seed learned at {from} modules at {} modules ({} \
-         episodes up to 9 modules, above that the same {} module decisions, so {} episodes at {} modules); each IGAPS stage of Figure 3 (mean of its last {window} episodes); and the paper's IGAPS \
+         episodes up to 9 modules, above that the same {} module decisions, so {} episodes at {} modules; a \
+         warm-started run goes on at the sharpened temperature its start ended at, without the temperature \
+         schedules of a run from θ = 0); the {from}-module θ run unchanged at every larger size; each IGAPS stage of Figure 3 (mean of its last {window} episodes); and the paper's IGAPS \
          policy of the 10-module stage run unchanged at 4–{} modules. Fixed policies are evaluated over {} episodes \
          (above 9 modules, the same module decisions). Data: `data/fig4_reward_vs_modules.csv`.\n\n\
          ![Figure 4](plots/fig4_reward_vs_modules.png)\n\n{}\n\n{}\n\n",
@@ -212,20 +238,23 @@ fn list<'a>(xs: impl Iterator<Item = &'a usize>) -> String {
 
 /// The per-size learner against hand-fast, one row per trained size.
 fn size_table(fig: &FigureFour) -> String {
-    let mut md = String::from(
-        "| modules | hand-fast | GAPS best, learned at that size (± std over seeds) | ratio |\n|---|---|---|---|\n",
+    let mut md = format!(
+        "| modules | hand-fast | GAPS best, learned at that size (± std over seeds) | ratio | its θ of {} modules, unchanged | ratio |\n|---|---|---|---|---|---|\n",
+        fig.from
     );
     for (&n, &(lm, ls)) in &fig.learned {
         let (fm, _) = fig.fast.get(&n).copied().unwrap_or((f64::NAN, f64::NAN));
         let seeds = fig.per_size.get(&n).map_or(0, Vec::len);
         let _ = writeln!(
             md,
-            "| {} | {} | {} ± {} ({seeds} seeds) | {} |",
+            "| {} | {} | {} ± {} ({seeds} seeds) | {} | {} | {} |",
             thousands(n as u64),
             fmt_num(fm, 1),
             fmt_num(lm, 1),
             fmt_num(ls, 1),
-            fmt_num(lm / fm, 2)
+            fmt_num(lm / fm, 2),
+            fig.transfer.get(&n).map_or("–".to_string(), |t| format!("{} ± {}", fmt_num(t.0, 1), fmt_num(t.1, 1))),
+            fig.transfer.get(&n).map_or("–".to_string(), |t| fmt_num(t.0 / fm, 2)),
         );
     }
     md
@@ -237,10 +266,13 @@ fn describe(fig: &FigureFour, igaps: &Curve, largest: usize) -> String {
     let last = *fig.fast.keys().last().unwrap_or(&4);
     let falls = at(&fig.fast, last) < at(&fig.fast, first);
     let wins = fig.learned.iter().filter(|(n, l)| l.0 >= at(&fig.fast, **n)).count();
+    let best_of = |n: &usize| at(&fig.learned, *n).max(at(&fig.transfer, *n));
+    let either = fig.learned.keys().filter(|n| best_of(n) >= at(&fig.fast, **n)).count();
     let ratio = at(igaps, 9) / at(&fig.fast, 9);
     format!(
         "From {first} to {} modules hand-fast's reward goes from {} to {}: {} The `best` GAPS learned at each size \
-         matches or beats hand-fast at {wins} of the {} sizes it was trained at. At 9 modules the paper's IGAPS stage \
+         matches or beats hand-fast at {wins} of the {} sizes it was trained at; with the {}-module θ run unchanged \
+         counted too, at {either}. At 9 modules the paper's IGAPS stage \
          reaches {}% of hand-fast's reward (stages run to {largest} modules), {} the paper, where the best \
          hand-designed policy did only as well as the learned one.",
         thousands(last as u64),
@@ -248,6 +280,7 @@ fn describe(fig: &FigureFour, igaps: &Curve, largest: usize) -> String {
         fmt_num(at(&fig.fast, last), 1),
         if falls { "as in the paper, reward falls as the robot grows." } else { "unlike the paper, it does not fall." },
         fig.learned.len(),
+        fig.from,
         fmt_num(100.0 * ratio, 0),
         if ratio >= 0.95 { "as in" } else { "unlike" },
     )

@@ -76,10 +76,15 @@ fn describe(who: &str, runs: &[SeedRun], largest: usize) -> String {
     };
     format!(
         "{who} ({} seeds): stages of 2–8 modules converged after {} episodes on average, stages of 9–{largest} after \
-         {}; {conv} of {total} stages ended on a plateau, the others at their budget; {trend}.",
+         {}; {}; {trend}.",
         runs.len(),
         fmt_int(small),
         fmt_int(large),
+        match total - conv {
+            0 => format!("all {total} stages ended on a plateau"),
+            n if n == total => format!("none of the {total} stages ended on a plateau: all ran to their budget"),
+            n => format!("{conv} of {total} stages ended on a plateau, the other {n} at their budget"),
+        },
     )
 }
 

@@ -2,7 +2,7 @@
 //! against learning without obstacles first; the `best` preset learning the
 //! course; and hand-fast on it.
 
-use super::context::{Ctx, LearnerStats, block_curve, csv_num, csv_text, fmt_num, learner_stats};
+use super::context::{Ctx, LearnerStats, block_curve, csv_num, csv_text, fmt_int, fmt_num, learner_stats, thousands};
 use super::table_one::best;
 use crate::output::{mean_std, write_atomic};
 use crate::plot::{Plot, Series};
@@ -91,8 +91,8 @@ pub(super) fn section(ctx: &Ctx, o: &Obstacles) -> Result<String> {
             "| {name} | {}/{} | {} ± {} | {} ± {} ({}%) |",
             s.converged,
             s.seeds,
-            fmt_num(s.conv_mean, 0),
-            fmt_num(s.conv_std, 0),
+            fmt_int(s.conv_mean),
+            fmt_int(s.conv_std),
             fmt_num(s.reward_mean, 1),
             fmt_num(s.reward_std, 1),
             fmt_num(percent_of_t(s.reward_mean, 50), 0)
@@ -125,7 +125,7 @@ pub(super) fn section(ctx: &Ctx, o: &Obstacles) -> Result<String> {
          Paper: learning obstacle-free locomotion first and then adding obstacles \"does not work well\". Ours: the \
          course in `configs/obstacle-course.txt` (steps of height 1 and 2), ternary observations, {} episodes per \
          phase, {seeds} seeds.\n\n{md}\n{}\n\n![Section V.C](plots/sectionVC_obstacles.png)\n\n",
-        p.obstacle_episodes,
+        thousands(p.obstacle_episodes),
         verdict(&learner_stats(&o.from_zero), &learner_stats(&o.warm), &learner_stats(&o.best), fm),
     ))
 }

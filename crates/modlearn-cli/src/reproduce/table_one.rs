@@ -295,8 +295,8 @@ pub(super) fn agreement(t: &TableOne) -> String {
     } else {
         format!(
             "The paper's last IGAPS stage (6 → 9) converged after {} episodes on average against {} for GAPS from θ = 0, {} (the paper: 90 against 10,000).",
-            fmt_num(stage9.1, 0),
-            fmt_num(g.conv_mean, 0),
+            fmt_int(stage9.1),
+            fmt_int(g.conv_mean),
             if stage9.1 < g.conv_mean { "faster, as in the paper" } else { "not faster, unlike the paper" }
         )
     };
