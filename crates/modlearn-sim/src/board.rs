@@ -27,6 +27,17 @@ use std::ops::{BitAnd, BitOr, BitXor, Not, Shl, Shr};
 /// smallest piece's size).
 pub(crate) const BOARD_MAX_MODULES: usize = 32;
 
+/// Whether every legality analysis of a robot of `n` modules is decided on
+/// the bit board, so that the lattice search (and its marks, one `u32` a
+/// window cell) is never needed. A connected robot of `n` modules spans at
+/// most `n` columns and `n` rows; the mover's neighbours widen its box by at
+/// most one column and one row (the mover cannot be on both edges of a box
+/// at least two wide, and a box one wide becomes three), so the board needs
+/// at most `(n + 2) · (n + 1)` bits with its spare column: 110 for 9 modules.
+pub(crate) fn always_fits(n: usize) -> bool {
+    n <= BOARD_MAX_MODULES && (n as u64 + 2) * (n as u64 + 1) <= u128::BITS as u64
+}
+
 /// A machine word used as a bit board.
 trait Board:
     Copy
@@ -208,4 +219,22 @@ fn legal_targets_on<B: Board>(
 fn neighbours<B: Board>(cells: B, stride: u32, moore: bool) -> B {
     let h = cells | (cells << 1) | (cells >> 1);
     if moore { h | (h << stride) | (h >> stride) } else { h | (cells << stride) | (cells >> stride) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nine_modules_always_fit_the_board() {
+        assert!(always_fits(9) && !always_fits(10));
+        // The widest box of n connected modules: a diagonal, the mover at a corner.
+        for n in [9, 10] {
+            let cells: Vec<Pos> = (0..n).map(|i| Pos::new(i, i)).collect();
+            for from in [cells[0], cells[n as usize - 1], cells[4]] {
+                let got = legal_targets(&cells, Bounds::of(&cells), from, &[0b1, 0b1_0000], 0, true);
+                assert_eq!(got.is_some(), n == 9 || from == cells[4], "{n} modules, mover at {from}");
+            }
+        }
+    }
 }

@@ -11,6 +11,64 @@ const Y0: i32 = -4;
 /// How close to the window's edge a module may come before the window grows
 /// (again so that its 9×9 neighbourhood is inside).
 const MARGIN: i32 = 4;
+/// Bytes the window holds per cell: the cell code (`u8`) and its ring code
+/// (`u16`). The connectivity search's marks (`u32` a cell,
+/// `world/legality.rs`) come on top for robots the bit board cannot always hold.
+pub(crate) const BYTES_PER_CELL: u64 = 3;
+
+/// Where the modules of an episode can be: no module moves more than one
+/// cell an action and each acts once a turn, so in an episode of `T` turns
+/// every cell lies within `T` columns of the start shape, and no higher than
+/// `T` rows above it or one row above the tallest tower the robot can build
+/// (`N` modules on the ground or on the highest obstacle). The window grows
+/// by doubling but never past this box (plus its margins) for a module
+/// inside it, so its size over any number of episodes is known in advance
+/// ([`max_window_cells`]); a module outside it (moved more than `T` times
+/// by hand) grows the window by doubling as before.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Reach {
+    pub x_lo: i64,
+    pub x_hi: i64,
+    pub y_hi: i64,
+}
+
+impl Reach {
+    /// The reach of episodes of `turns` turns from a start shape of
+    /// `modules` modules in the box `x_min..=x_max`, `y ≤ y_max`, with the
+    /// highest obstacle cell at `obstacle_top` (if any).
+    pub(crate) fn of_episodes(
+        modules: usize,
+        x_min: i64,
+        x_max: i64,
+        y_max: i64,
+        obstacle_top: Option<i64>,
+        turns: u32,
+    ) -> Reach {
+        let t = turns as i64;
+        // Before a move the robot stands on the ground or on an obstacle and
+        // spans at most N rows; the mover ends at most one row higher.
+        let support = obstacle_top.map_or(0, |y| y.saturating_add(1).max(0));
+        let tower = support.saturating_add(modules.min(i64::MAX as usize) as i64);
+        Reach {
+            x_lo: x_min.saturating_sub(t),
+            x_hi: x_max.saturating_add(t),
+            y_hi: y_max.max(0).saturating_add(t).min(tower),
+        }
+    }
+}
+
+/// The most cells a window first built by `Lattice::new(xmin, xmax, ymax, …)`
+/// with this reach ever holds while its modules stay inside the reach: the
+/// first window and the reach with its margins, whichever is larger on each
+/// side (see [`Lattice::grow`]). Saturates instead of overflowing.
+pub(crate) fn max_window_cells(xmin: i64, xmax: i64, ymax: i64, reach: Reach) -> u64 {
+    let (m, y0) = (MARGIN as i128, Y0 as i128);
+    let left = (xmin as i128 - 2 * m).min(reach.x_lo as i128 - m);
+    let right = (xmax as i128 + 2 * m + 1).max(reach.x_hi as i128 + m + 1);
+    let height = (ymax as i128 - y0 + 2 * m + 1).max(reach.y_hi as i128 + m - y0 + 1);
+    let cells = (right - left).max(0).saturating_mul(height.max(0));
+    u64::try_from(cells).unwrap_or(u64::MAX)
+}
 
 /// What a cell holds (SPEC section 1), with ground reported as its own kind.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -40,6 +98,8 @@ pub struct Lattice {
     width: usize,
     height: usize,
     x0: i32,
+    /// Where the modules of an episode can be: the window does not grow past it.
+    reach: Reach,
     ring: [isize; 8],
     /// The offsets of the 5×5 window's cells (row by row from the bottom
     /// left, as [`crate::rules::window_index`] numbers them).
@@ -48,8 +108,9 @@ pub struct Lattice {
 
 impl Lattice {
     /// A window covering `[xmin, xmax] × [0, ymax]` (plus margins), with the
-    /// given obstacles, no modules.
-    pub(crate) fn new(xmin: i32, xmax: i32, ymax: i32, obstacles: &[Pos]) -> Lattice {
+    /// given obstacles, no modules, that grows up to `reach` (plus margins)
+    /// as modules come near its edges.
+    pub(crate) fn new(xmin: i32, xmax: i32, ymax: i32, obstacles: &[Pos], reach: Reach) -> Lattice {
         let x0 = xmin - 2 * MARGIN;
         let width = (xmax - x0 + 2 * MARGIN + 1) as usize;
         let height = (ymax - Y0 + 2 * MARGIN + 1) as usize;
@@ -59,6 +120,7 @@ impl Lattice {
             width,
             height,
             x0,
+            reach,
             ring: [0; 8],
             window: [0; 25],
         };
@@ -149,8 +211,7 @@ impl Lattice {
 
     /// Recomputes every ring code from the cells (after the window is built or grown).
     fn recompute_rings(&mut self) {
-        self.rings.clear();
-        self.rings.resize(self.cells.len(), 0);
+        self.rings = vec![0; self.cells.len()];
         for r in 1..self.height - 1 {
             for col in 1..self.width - 1 {
                 let i = r * self.width + col;
@@ -235,26 +296,48 @@ impl Lattice {
         true
     }
 
+    /// Grows the window so that `p` is `MARGIN` cells inside it: each side
+    /// that is too close grows by the window's size (doubling, so a long walk
+    /// costs few copies), but not past the reach plus `MARGIN` when `p` is
+    /// inside the reach. The old ring codes are dropped before the new cells
+    /// are allocated, so that at most the new window's cells, codes and the
+    /// old cells are held at once (no more than the new window's cells and
+    /// codes).
     #[cold]
     fn grow(&mut self, p: Pos) {
-        let col = p.x - self.x0;
-        let row = p.y - Y0;
-        let extra_w = self.width.max(16) as i32;
-        let add_left = if col < MARGIN { extra_w } else { 0 };
-        let add_right = if col >= self.width as i32 - MARGIN { extra_w } else { 0 };
-        let add_top = if row >= self.height as i32 - MARGIN { self.height.max(16) } else { 0 };
-        let width = self.width + (add_left + add_right) as usize;
+        let (m, y0) = (MARGIN as i64, Y0 as i64);
+        let (x0, w, h) = (self.x0 as i64, self.width as i64, self.height as i64);
+        let (col, row) = (p.x as i64 - x0, p.y as i64 - y0);
+        let r = self.reach;
+        // `room`: how far the side may grow before passing the reach's margin.
+        let grow_by =
+            |step: i64, room: i64, inside: bool, needed: i64| if inside { step.min(room) } else { step }.max(needed);
+        let step_w = w.max(16);
+        let add_left = if col < m { grow_by(step_w, x0 - (r.x_lo - m), p.x as i64 >= r.x_lo, m - col) } else { 0 };
+        let add_right = if col >= w - m {
+            grow_by(step_w, r.x_hi + m + 1 - (x0 + w), p.x as i64 <= r.x_hi, col - (w - m) + 1)
+        } else {
+            0
+        };
+        let add_top = if row >= h - m {
+            grow_by(h.max(16), r.y_hi + m - y0 + 1 - h, p.y as i64 <= r.y_hi, row - (h - m) + 1)
+        } else {
+            0
+        };
+        let (add_left, add_right, add_top) = (add_left as usize, add_right as usize, add_top as usize);
+        let width = self.width + add_left + add_right;
         let height = self.height + add_top;
+        self.rings = Vec::new();
         let mut cells = vec![EMPTY; width * height];
         for r in 0..self.height {
             let src = &self.cells[r * self.width..(r + 1) * self.width];
-            let start = r * width + add_left as usize;
+            let start = r * width + add_left;
             cells[start..start + self.width].copy_from_slice(src);
         }
         self.cells = cells;
         self.width = width;
         self.height = height;
-        self.x0 -= add_left;
+        self.x0 -= add_left as i32;
         self.fill_ground();
         self.ring = ring_offsets(width);
         self.window = window_offsets(width);

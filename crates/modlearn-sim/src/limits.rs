@@ -42,15 +42,14 @@ pub fn check_world(config: &WorldConfig, obstacles: &[Pos], shape: &[Pos]) -> Re
     Ok(())
 }
 
-/// Bytes a world's lattice window holds per cell, at most: the cell code, its
-/// ring code, the connectivity search's stamp and label, and the old window
-/// while a larger one is built.
-const BYTES_PER_CELL: u64 = 10;
 /// Bytes per module: positions, start cells, the episode's buffers, and the
 /// hash sets of the start shape's validation.
 const BYTES_PER_MODULE: u64 = 128;
 /// Bytes per obstacle: its cell and its validation's hash set.
 const BYTES_PER_OBSTACLE: u64 = 32;
+/// Bytes per lattice window cell of the connectivity search's marks, for a
+/// robot too large for the bit board to always hold (more than 9 modules).
+const SEARCH_BYTES_PER_CELL: u64 = 4;
 
 /// The box a start shape fills, and its size: what [`world_bytes_in`] needs
 /// to know of a robot (so that a front end can estimate a default shape of
@@ -103,30 +102,47 @@ pub fn world_bytes(config: &WorldConfig, obstacles: &[Pos], shape: &[Pos]) -> u6
 
 /// An upper bound on the memory, in bytes, of a world of these settings and
 /// obstacles and a robot filling `robot`, over any number of episodes: its
-/// modules and obstacles, and the lattice window over every cell the robot
-/// can reach (no module moves more than one cell a turn, so `T` columns east
-/// or west and up to `min(T, N)` rows above the highest cell), counted twice
-/// each way because the window grows by doubling. Saturates instead of
-/// overflowing.
+/// modules and obstacles, and its lattice window at the largest it grows to.
+/// The window grows by doubling as modules come near its edges, but never
+/// past the cells an episode can reach (no module moves more than one cell
+/// an action: `T` columns either side of the start, and no higher than `T`
+/// rows above it or the tallest tower of `N` modules), plus its margins, so
+/// that its largest size is known: [`window_cells`] cells of 3 bytes (7 for
+/// robots of more than 9 modules, which may need the connectivity search's
+/// marks). Within a factor of about 2 of the window an episode walking `T`
+/// columns one way fills. Saturates instead of overflowing.
 pub fn world_bytes_in(config: &WorldConfig, obstacles: &[Pos], robot: RobotBox) -> u64 {
     let n = robot.modules as u64;
-    let turns = config.turns as u64;
-    let mut b = robot;
-    for p in obstacles {
-        b.x_min = b.x_min.min(p.x as i64);
-        b.x_max = b.x_max.max(p.x as i64);
-        b.y_max = b.y_max.max(p.y as i64);
-    }
-    // Margins: the window keeps 3 cells around every module, stores 2 rows of
-    // ground, and starts at least 16 cells wide.
-    let span_x = (b.x_max - b.x_min + 1).max(1) as u64;
-    let width = span_x.saturating_add(turns.saturating_mul(2)).saturating_add(32);
-    let height = (b.y_max.max(0) as u64 + 1).saturating_add(turns.min(n)).saturating_add(24);
-    let cells = width.saturating_mul(2).saturating_mul(height.saturating_mul(2));
-    cells
-        .saturating_mul(BYTES_PER_CELL)
+    let per_cell = crate::lattice::BYTES_PER_CELL
+        + if crate::board::always_fits(robot.modules) { 0 } else { SEARCH_BYTES_PER_CELL };
+    window_cells(config, obstacles, robot)
+        .saturating_mul(per_cell)
         .saturating_add(n.saturating_mul(BYTES_PER_MODULE))
         .saturating_add((obstacles.len() as u64).saturating_mul(BYTES_PER_OBSTACLE))
+}
+
+/// The most cells the lattice window of a world of these settings and
+/// obstacles and a robot filling `robot` holds over any number of episodes
+/// (see [`world_bytes_in`]). Saturates instead of overflowing.
+pub fn window_cells(config: &WorldConfig, obstacles: &[Pos], robot: RobotBox) -> u64 {
+    let mut all = robot;
+    let mut obstacle_top: Option<i64> = None;
+    for p in obstacles {
+        all.x_min = all.x_min.min(p.x as i64);
+        all.x_max = all.x_max.max(p.x as i64);
+        all.y_max = all.y_max.max(p.y as i64);
+        obstacle_top = Some(obstacle_top.map_or(p.y as i64, |y| y.max(p.y as i64)));
+    }
+    let (x0, x1, y1) = crate::world::first_window(all.x_min, all.x_max, all.y_max, config.turns, robot.modules);
+    let reach = crate::lattice::Reach::of_episodes(
+        robot.modules,
+        robot.x_min,
+        robot.x_max,
+        robot.y_max,
+        obstacle_top,
+        config.turns,
+    );
+    crate::lattice::max_window_cells(x0, x1, y1, reach)
 }
 
 /// Bytes of one line of a trace (SPEC section 11) for one module action, at
@@ -164,30 +180,67 @@ mod tests {
         assert!(World::new(WorldConfig { turns: MAX_TURNS, ..WorldConfig::default() }, &[], &shape).is_ok());
     }
 
-    #[test]
-    fn the_estimate_bounds_a_long_walk() {
-        // Two modules leapfrogging east, one move each a turn (the fastest a
-        // robot can travel), stay within the estimate.
+    /// Two modules leapfrogging `towards` (1 east, -1 west), one move each
+    /// a turn, the fastest a robot can travel, for `turns` turns.
+    fn leapfrog(world: &mut World, towards: i32, turns: u32) {
         use crate::{Action, ModuleId};
-        let config = WorldConfig { turns: 3_000, ..WorldConfig::default() };
-        let shape = [Pos::new(0, 0), Pos::new(1, 0)];
-        let mut world = World::new(config, &[], &shape).unwrap();
-        let estimate = world_bytes(&config, &[], &shape);
-        for _ in 0..config.turns {
+        let (ahead, up) = if towards > 0 { (Action::NE, Action::E) } else { (Action::NW, Action::W) };
+        for _ in 0..turns {
             for m in 0..2u32 {
                 let (me, other) = (world.position(ModuleId(m)), world.position(ModuleId(1 - m)));
-                let a = match (other.x - me.x, other.y - me.y) {
-                    (1, 0) => Action::NE,
-                    (0, 1) | (1, -1) => Action::E,
+                let a = match ((other.x - me.x) * towards, other.y - me.y) {
+                    (1, 0) => ahead,
+                    (0, 1) | (1, -1) => up,
                     _ => Action::Nop,
                 };
                 assert!(world.try_move(ModuleId(m), a).moved);
             }
         }
-        let reached = world.positions().iter().map(|p| p.x).max().unwrap();
-        assert!(reached >= 3_000, "the robot walked {reached} columns");
-        let lattice = world.lattice().len() as u64 * 8;
-        assert!(lattice < estimate, "{lattice} bytes in the window, estimate {estimate}");
+    }
+
+    #[test]
+    fn the_estimate_bounds_long_walks_and_is_tight() {
+        let config = WorldConfig { turns: 3_000, ..WorldConfig::default() };
+        let shape = [Pos::new(0, 0), Pos::new(1, 0)];
+        let mut world = World::new(config, &[], &shape).unwrap();
+        let estimate = window_cells(&config, &[], RobotBox::of(&shape));
+        assert_eq!(world_bytes(&config, &[], &shape), estimate * 3 + 2 * BYTES_PER_MODULE);
+        // One episode walks east as far as it can: the window grows by
+        // doubling up to the reach and stays within the estimate, which is
+        // at most 3 times (here about 2 times) what it fills.
+        leapfrog(&mut world, 1, config.turns);
+        assert!(world.positions().iter().any(|p| p.x == 3_001), "{:?}", world.positions());
+        let east = world.lattice().len() as u64;
+        assert!(
+            east <= estimate && estimate <= 3 * east,
+            "window {east} cells after walking east, estimate {estimate}"
+        );
+        // The next walks west: the window then fills the estimate.
+        world.reset_to(&[shape[1], shape[0]]).unwrap();
+        leapfrog(&mut world, -1, config.turns);
+        assert!(world.positions().iter().any(|p| p.x == -3_000), "{:?}", world.positions());
+        let both = world.lattice().len() as u64;
+        assert!(
+            both <= estimate && estimate * 10 <= both * 11,
+            "window {both} cells after both walks, estimate {estimate}"
+        );
+        // A module moved by hand past the reach still gets its window (by doubling).
+        leapfrog(&mut world, -1, 100);
+        assert!(world.lattice().len() as u64 > estimate);
+    }
+
+    #[test]
+    fn search_marks_are_counted_for_large_robots_only() {
+        let config = WorldConfig { turns: 10_000_000, ..WorldConfig::default() };
+        for (n, per_cell) in [(9, 3), (10, 7)] {
+            let robot = RobotBox::of_default_shape(n, Pos::new(0, 0));
+            let cells = window_cells(&config, &[], robot);
+            assert_eq!(world_bytes_in(&config, &[], robot), cells * per_cell + n as u64 * BYTES_PER_MODULE);
+        }
+        // The paper's robot walking 10^7 turns: its window is 2·10^7 + 11
+        // columns by 24 rows at most (an episode of hand-fast fills half).
+        let nine = RobotBox::of_default_shape(9, Pos::new(0, 0));
+        assert_eq!(window_cells(&config, &[], nine), (20_000_000 + 11) * 24);
     }
 
     #[test]

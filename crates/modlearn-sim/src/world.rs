@@ -3,7 +3,7 @@
 use crate::board;
 use crate::config::{GroundMode, MotionModel, ObservationMode, WorldConfig};
 use crate::geometry::{Action, Direction, Pos};
-use crate::lattice::{Cell, Lattice};
+use crate::lattice::{Cell, Lattice, Reach};
 use crate::random::{SimRng, below};
 use crate::reference;
 use crate::rules::{MoveTables, POW3, SOLID, Verdict, VerdictTable, tables, verdict_of};
@@ -128,10 +128,12 @@ impl World {
             xmax = xmax.max(p.x);
             ymax = ymax.max(p.y);
         }
-        let turns = config.turns as i32;
-        let n = shape.len() as i32;
-        // Room for a typical episode's travel; the window grows if it is not enough.
-        let lattice = Lattice::new(xmin - turns.min(64), xmax + turns.min(256), ymax + n.min(64), obstacles);
+        let (x0, x1, y1) = first_window(xmin as i64, xmax as i64, ymax as i64, config.turns, shape.len());
+        let robot = crate::limits::RobotBox::of(shape);
+        let obstacle_top = obstacles.iter().map(|p| p.y as i64).max();
+        let reach = Reach::of_episodes(shape.len(), robot.x_min, robot.x_max, robot.y_max, obstacle_top, config.turns);
+        // The caps keep these inside `i32` (see `limits`).
+        let lattice = Lattice::new(x0 as i32, x1 as i32, y1 as i32, obstacles, reach);
         let mut obstacles = obstacles.to_vec();
         obstacles.sort();
         let mut world = World {
@@ -425,6 +427,15 @@ impl World {
         debug_assert!(self.supported > 0);
         drop as u32
     }
+}
+
+/// The box `(xmin, xmax, ymax)` the first lattice window of a world covers,
+/// given the box of its start shape and obstacles: room for a typical
+/// episode's travel (the window grows if it is not enough).
+pub(crate) fn first_window(xmin: i64, xmax: i64, ymax: i64, turns: u32, modules: usize) -> (i64, i64, i64) {
+    let t = turns as i64;
+    let n = modules.min(64) as i64;
+    (xmin.saturating_sub(t.min(64)), xmax.saturating_add(t.min(256)), ymax.saturating_add(n))
 }
 
 /// Checks a start shape against obstacles and the model's connectivity.

@@ -74,9 +74,9 @@ fn dgaps_tables_are_counted_before_they_are_allocated() {
         }
         c.output().unwrap()
     };
-    let o = run(Some("10K"), &[]);
+    let o = run(Some("4K"), &[]);
     assert!(!o.status.success() && stderr(&o).contains("MODLEARN_MAX_MEMORY"), "{}", stderr(&o));
-    assert!(run(Some("10K"), &["--max-memory", "1G"]).status.success());
+    assert!(run(Some("4K"), &["--max-memory", "1G"]).status.success());
     assert!(one_error(&["run", "--max-memory", "lots"]).contains("not a size"));
 }
 

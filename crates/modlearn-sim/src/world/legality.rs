@@ -364,7 +364,9 @@ struct Pieces {
 impl Search {
     /// Forgets the cells' marks (after the lattice was rebuilt).
     pub(super) fn forget_cells(&mut self) {
-        self.mark.clear();
+        // Freed, not cleared: a grown window's marks are allocated when a
+        // search next needs them, without the old ones beside them.
+        self.mark = Vec::new();
     }
 
     /// The analyses so far that needed a robot-wide search (board or lattice).
