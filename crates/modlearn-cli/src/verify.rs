@@ -7,7 +7,7 @@ use crate::setup::WorldArgs;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use modlearn_sim::World;
+use modlearn_sim::{DecisionTiming, World};
 use modlearn_verify::{Analysis, Deterministic, Options, Problem, verify};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -67,20 +67,56 @@ fn deterministic(name: &str, world: &World) -> Result<Deterministic> {
     }
 }
 
+/// A policy's analysis defaults to the world it was trained in (as `eval`
+/// does): its observation mode, motion, `T`, decision timing, and for
+/// per-module tables its robot size. Returns what the policy set, for the
+/// report. A policy trained with turn-start timing is refused unless
+/// `--timing` says otherwise: the analysis models sequential turns only, and
+/// analysing it silently under other timing would prove nothing about the
+/// run it came from.
+fn policy_world_defaults(controller: &str, world_args: &mut WorldArgs) -> Result<Option<String>> {
+    let Some(path) = controller.strip_prefix("policy:").or_else(|| controller.strip_prefix("greedy:")) else {
+        return Ok(None);
+    };
+    let policy = load_policy(Path::new(path))?;
+    world_args.observation = world_args.observation.or(Some(policy.observation));
+    if policy.per_module() && world_args.scenario.is_none() {
+        world_args.modules = world_args.modules.or(Some(policy.modules));
+    }
+    let Some(t) = policy.trained_in else {
+        return Ok(Some(format!("{path} does not say the world it was trained in (an older file): the flags' world")));
+    };
+    if t.timing == DecisionTiming::TurnStart && world_args.timing.is_none() {
+        bail!(
+            "{path} was trained with decision timing turn-start, which the exact analysis does not model (SPEC section 12 analyses sequential turns: each module observes just before it acts); pass --timing sequential to analyse its rules under sequential turns instead, knowingly"
+        );
+    }
+    let (mut taken, mut overridden) = (Vec::new(), Vec::new());
+    let mut note = |flag: Option<String>, trained: String| match flag {
+        None => taken.push(trained),
+        Some(f) if f != trained => overridden.push(format!("{trained} (analysed with {f})")),
+        Some(_) => {}
+    };
+    note(world_args.motion.map(|m| format!("{m} motion")), format!("{} motion", t.motion));
+    note(world_args.turns.map(|n| format!("T = {n}")), format!("T = {}", t.turns));
+    note(world_args.timing.map(|x| format!("{x} timing")), format!("{} timing", t.timing));
+    world_args.motion = world_args.motion.or(Some(t.motion));
+    world_args.turns = world_args.turns.or(Some(t.turns));
+    world_args.timing = world_args.timing.or(Some(t.timing));
+    let mut parts = Vec::new();
+    if !taken.is_empty() {
+        parts.push(format!("{} as {path} was trained", taken.join(", ")));
+    }
+    if !overridden.is_empty() {
+        parts.push(format!("trained with {}", overridden.join(", ")));
+    }
+    Ok(Some(if parts.is_empty() { format!("as {path} was trained") } else { parts.join("; ") }))
+}
+
 pub fn main(args: VerifyArgs) -> Result<()> {
     let mut world_args = args.world.clone();
     rules_world_defaults(&args.controller, &mut world_args)?;
-    // A policy's analysis defaults to the world it was trained in.
-    if let Some(path) = args.controller.strip_prefix("policy:").or_else(|| args.controller.strip_prefix("greedy:")) {
-        let policy = load_policy(Path::new(path))?;
-        world_args.observation = world_args.observation.or(Some(policy.observation));
-        if let Some(t) = policy.trained_in {
-            world_args.motion = world_args.motion.or(Some(t.motion));
-        }
-        if policy.per_module() && world_args.scenario.is_none() {
-            world_args.modules = world_args.modules.or(Some(policy.modules));
-        }
-    }
+    let policy_world = policy_world_defaults(&args.controller, &mut world_args)?;
     let resolved = world_args.resolve()?;
     let world = resolved.world()?;
     let controller = deterministic(&args.controller, &world)?;
@@ -121,14 +157,20 @@ pub fn main(args: VerifyArgs) -> Result<()> {
         }
     }
     if args.json {
-        println!("{}", json(&args, &resolved, &analysis, wall));
+        println!("{}", json(&args, &resolved, &analysis, policy_world.as_deref(), wall));
     } else {
-        print!("{}", text(&args, &resolved, &analysis, wall));
+        print!("{}", text(&args, &resolved, &analysis, policy_world.as_deref(), wall));
     }
     Ok(())
 }
 
-fn json(args: &VerifyArgs, resolved: &crate::setup::Resolved, a: &Analysis, wall: f64) -> serde_json::Value {
+fn json(
+    args: &VerifyArgs,
+    resolved: &crate::setup::Resolved,
+    a: &Analysis,
+    policy_world: Option<&str>,
+    wall: f64,
+) -> serde_json::Value {
     let c = &resolved.config;
     serde_json::json!({
         "controller": args.controller,
@@ -138,6 +180,8 @@ fn json(args: &VerifyArgs, resolved: &crate::setup::Resolved, a: &Analysis, wall
         "order": a.order.name(),
         "observation": c.observation.name(),
         "ground": c.ground.name(),
+        "timing": c.timing.name(),
+        "world_from_policy": policy_world,
         "per_module": a.per_module,
         "states": a.states,
         "shapes": a.shapes,
@@ -172,7 +216,13 @@ fn json(args: &VerifyArgs, resolved: &crate::setup::Resolved, a: &Analysis, wall
     })
 }
 
-fn text(args: &VerifyArgs, resolved: &crate::setup::Resolved, a: &Analysis, wall: f64) -> String {
+fn text(
+    args: &VerifyArgs,
+    resolved: &crate::setup::Resolved,
+    a: &Analysis,
+    policy_world: Option<&str>,
+    wall: f64,
+) -> String {
     use std::fmt::Write as _;
     let c = &resolved.config;
     let mut s = String::new();
@@ -188,6 +238,9 @@ fn text(args: &VerifyArgs, resolved: &crate::setup::Resolved, a: &Analysis, wall
         c.ground,
         if a.per_module { ", one table per module" } else { "" }
     );
+    if let Some(note) = policy_world {
+        let _ = writeln!(s, "  world       {note}");
+    }
     let _ = writeln!(
         s,
         "  states      {} at turn boundaries, {} shapes, {} start{}{}",

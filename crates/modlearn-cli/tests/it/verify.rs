@@ -110,3 +110,29 @@ fn verify_refuses_what_it_cannot_analyse() {
     let err = fails(&["run", "--controller", &format!("rules:{}", p(&bad))]);
     assert!(err.contains("bad.rules:5:3:"), "{err}");
 }
+
+#[test]
+fn a_policy_is_verified_in_the_world_it_was_trained_in() {
+    let dir = temp_dir("verifyworld");
+    let (seq, turn_start) = (dir.join("seq"), dir.join("turn-start"));
+    let train = |out: &std::path::Path, timing: &str| {
+        ok(&["train", "-k", "20", "-t", "30", "--timing", timing, "--threads", "1", "-q", "--out", p(out)])
+    };
+    train(&seq, "sequential");
+    train(&turn_start, "turn-start");
+    let controller = |out: &std::path::Path| format!("greedy:{}", p(&out.join("policy.json")));
+    // The policy's T and timing, and a note saying so.
+    let v = json(&ok(&["verify", "--controller", &controller(&seq), "-n", "4", "--json"]));
+    assert_eq!((v["turns"].as_u64(), v["timing"].as_str()), (Some(30), Some("sequential")), "{v}");
+    assert!(v["world_from_policy"].as_str().unwrap().contains("T = 30"), "{v}");
+    let text = ok(&["verify", "--controller", &controller(&seq), "-n", "4", "-t", "20"]);
+    assert!(text.contains("T = 20") && text.contains("trained with T = 30 (analysed with T = 20)"), "{text}");
+    // Turn-start training is refused, naming the file and the way out.
+    let err = fails(&["verify", "--controller", &controller(&turn_start), "-n", "4"]);
+    assert!(
+        err.contains("policy.json was trained with decision timing turn-start") && err.contains("--timing sequential"),
+        "{err}"
+    );
+    let text = ok(&["verify", "--controller", &controller(&turn_start), "-n", "4", "--timing", "sequential"]);
+    assert!(text.contains("trained with turn-start timing (analysed with sequential timing)"), "{text}");
+}
