@@ -23,7 +23,8 @@ pub struct RulesArgs {
     /// The motion model of a hand-designed gait's rules (hand-fast, hand-shape)
     #[arg(long, default_value_t = modlearn_sim::MotionModel::Free)]
     pub motion: modlearn_sim::MotionModel,
-    /// Only rules whose action has at least this probability
+    /// Only rules whose action has at least this probability (pictures and
+    /// json only: a rule file must hold every rule)
     #[arg(long, default_value_t = 0.0)]
     pub min_prob: f64,
     /// Only rules whose action is a move (not NOP)
@@ -32,7 +33,8 @@ pub struct RulesArgs {
     /// Which table of a per-module policy (DGAPS, Q-learning): the module id
     #[arg(long, default_value_t = 0)]
     pub table: usize,
-    /// At most this many rules (0 = all)
+    /// At most this many rules, 0 = all (pictures and json only: a rule file
+    /// must hold every rule)
     #[arg(long, default_value_t = 0)]
     pub limit: usize,
     /// Print the rules as a JSON array (the same as `--format json`)
@@ -49,11 +51,13 @@ pub fn main(args: RulesArgs) -> Result<()> {
     if let Ok(gait) = args.policy.to_string_lossy().parse::<Gait>()
         && !args.policy.exists()
     {
+        refuse_partial_rule_file(&args, &format!("`{}` is printed as a rule file", args.policy.display()))?;
         print!("{}", gait.rule_file(args.motion));
         return Ok(());
     }
     let policy = load_policy(&args.policy)?;
     if args.format == "rules" {
+        refuse_partial_rule_file(&args, "--format rules")?;
         return print_rule_file(&args, &policy);
     }
     let mut rules = extract_rules(&policy, args.table)?;
@@ -125,6 +129,32 @@ pub fn format_rules(rules: &[modlearn_learn::ExtractedRule], mode: modlearn_sim:
     out
 }
 
+/// Refuses the filters that would leave rules out of a rule file (`what`
+/// says why the output is one): in a rule file an observation without a
+/// rule means NOP, so a filtered file is a different controller, not a
+/// view of the policy.
+fn refuse_partial_rule_file(args: &RulesArgs, what: &str) -> Result<()> {
+    let mut filters = Vec::new();
+    if args.min_prob > 0.0 {
+        filters.push(format!("--min-prob {}", args.min_prob));
+    }
+    if args.limit > 0 {
+        filters.push(format!("--limit {}", args.limit));
+    }
+    if !filters.is_empty() {
+        anyhow::bail!(
+            "{what}, and {} would leave rules out of it: in a rule file an observation without a rule means NOP, so the file would be another controller; filter the `pictures` or `json` output of a policy instead",
+            filters.join(" and ")
+        );
+    }
+    if args.json {
+        anyhow::bail!(
+            "{what}: --json asks for the JSON list instead; give one of them (--format json is the same as --json)"
+        );
+    }
+    Ok(())
+}
+
 /// `--format rules`: the policy's argmax rules as a rule file on stdout.
 fn print_rule_file(args: &RulesArgs, policy: &PolicyFile) -> Result<()> {
     let table = policy
@@ -139,7 +169,7 @@ fn print_rule_file(args: &RulesArgs, policy: &PolicyFile) -> Result<()> {
     // Visited observations, most visited first, then the rest whose argmax is a move.
     for r in &extracted {
         listed[r.observation.index()] = true;
-        if r.action != Action::Nop && r.probability >= args.min_prob {
+        if r.action != Action::Nop {
             let note = format!("o={} p={:.2} {:.2}% of visits", r.observation.0, r.probability, 100.0 * r.visit_share);
             rules.push(Rule { pattern: exact_pattern(r.observation, policy.observation), action: r.action, note });
         }
@@ -147,14 +177,9 @@ fn print_rule_file(args: &RulesArgs, policy: &PolicyFile) -> Result<()> {
     for (o, action) in greedy.rules() {
         if !listed[o.index()] && action != Action::Nop {
             let p = modlearn_learn::softmax(&table.theta[o.index()], policy.tau)[action.index()];
-            if p >= args.min_prob {
-                let note = format!("o={} p={p:.2} never visited in training", o.0);
-                rules.push(Rule { pattern: exact_pattern(Observation(o.0), policy.observation), action, note });
-            }
+            let note = format!("o={} p={p:.2} never visited in training", o.0);
+            rules.push(Rule { pattern: exact_pattern(Observation(o.0), policy.observation), action, note });
         }
-    }
-    if args.limit > 0 {
-        rules.truncate(args.limit);
     }
     if policy.mask == Mask::Illegal {
         eprintln!(

@@ -53,6 +53,15 @@ fn learned_rules_round_trip_through_a_rule_file() {
     // Written again, the file is the same.
     let again = ok(&["rules", p(&policy), "--format", "rules"]);
     assert_eq!(again, text);
+    // A filtered rule file would be another controller: refused.
+    for filter in [&["--min-prob", "0.5"][..], &["--limit", "3"]] {
+        let err = fails(&[&["rules", p(&policy), "--format", "rules"][..], filter].concat());
+        assert!(err.contains(filter[0]) && err.contains("would leave rules out"), "{err}");
+        let err = fails(&[&["rules", "hand-fast"][..], filter].concat());
+        assert!(err.contains("`hand-fast` is printed as a rule file") && err.contains(filter[0]), "{err}");
+        ok(&[&["rules", p(&policy)][..], filter].concat());
+    }
+    assert!(fails(&["rules", p(&policy), "--format", "rules", "--json"]).contains("--json"));
 }
 
 #[test]
