@@ -16,8 +16,8 @@ use modlearn_show::{GifOptions, HtmlOptions, SvgOptions, Trace, render_gif, rend
 use modlearn_sim::limits::{MAX_COORD, world_bytes};
 use modlearn_sim::reference;
 use modlearn_sim::{
-    Action, Direction, GroundMode, ModuleId, ModuleOrder, MotionModel, ObservationMode, Pos, RandomController,
-    Scenario, SetupError, World, WorldConfig, rng_from_seed,
+    Action, DecisionTiming, Direction, GroundMode, ModuleId, ModuleOrder, MotionModel, ObservationMode, Pos,
+    RandomController, Scenario, SetupError, World, WorldConfig, rng_from_seed,
 };
 use std::collections::HashSet;
 
@@ -225,7 +225,9 @@ impl Bytes<'_> {
 /// simulator's observation, legal actions, outcome and cells equal the
 /// reference's, and the invariants hold (no overlap, connected under the
 /// model's connectivity, module count kept, nothing inside ground or
-/// obstacles, gravity settled).
+/// obstacles, gravity settled); then a random episode in the same world,
+/// under either decision timing (sequential or turn-start, a flag bit),
+/// keeps them.
 pub fn world(data: &[u8]) {
     let mut b = Bytes(data);
     let flags = b.next();
@@ -233,6 +235,8 @@ pub fn world(data: &[u8]) {
     let order = ModuleOrder::ALL[(flags as usize >> 1) % 3];
     let observation = if flags & 8 == 0 { ObservationMode::Binary } else { ObservationMode::Ternary };
     let ground = if flags & 16 == 0 { GroundMode::Solid } else { GroundMode::Hidden };
+    // The timing only matters to the episode at the end (single moves are timeless).
+    let timing = if flags & 128 == 0 { DecisionTiming::Sequential } else { DecisionTiming::TurnStart };
     let (w, h) = (1 + (b.next() % 8) as i32, 1 + (b.next() % 6) as i32);
     let origin = if flags & 64 != 0 {
         // Far out, near the coordinate caps (and past them, to be refused).
@@ -264,7 +268,7 @@ pub fn world(data: &[u8]) {
         }
     }
     let turns = 1 + (b.next() % 8) as u32;
-    let config = WorldConfig { motion, observation, ground, order, turns, ..WorldConfig::default() };
+    let config = WorldConfig { motion, observation, ground, order, turns, timing };
     let expected = expected_setup(&config, &obstacles, &shape);
     if expected.is_ok() && world_bytes(&config, &obstacles, &shape) > FUZZ_MEMORY {
         // Every front end refuses this world by its estimate (a robot far up
