@@ -5,7 +5,7 @@
 use crate::chain::Progress;
 use crate::ordered::{self, OrderedGraph};
 use crate::physics::{self, Physics};
-use crate::witness::{WitnessKind, finish_witness};
+use crate::witness::{Witness, WitnessKind, finish_witness};
 use crate::{Analysis, Context, Options, SpeedGroup, VerifyError};
 use modlearn_sim::{ModuleId, ModuleOrder};
 
@@ -45,59 +45,10 @@ pub(crate) fn fixed_order(
     let n = ctx.n;
     let turns = ctx.config.turns;
     let cyc = ordered::cycles(g);
-    let stall_cycle = |c: u32| cyc.cycles[c as usize].2 == 0;
-    // Per start: its episode's Σx change, the cycle it ends on, and whether
-    // it is on that cycle after T turns (counted per cycle).
-    let mut total: i128 = 0;
-    let mut ends = vec![0usize; cyc.cycles.len()];
-    let mut on_at_t = vec![0usize; cyc.cycles.len()];
-    for &s in &g.starts {
-        let mut u = s as usize;
-        for _ in 0..turns {
-            total += g.dsum[u] as i128;
-            u = g.next[u] as usize;
-        }
-        ends[cyc.cycle_of[s as usize] as usize] += 1;
-        if cyc.distance[u] == 0 {
-            on_at_t[cyc.cycle_of[u] as usize] += 1;
-        }
-    }
+    let episodes = follow_starts(g, &cyc, turns);
     let starts = g.starts.len();
-    let (expected_reward, percent_of_t) = ctx.finish(total as f64 / starts as f64);
-    // Group the cycles by exact speed (Σx change / length, reduced).
-    let mut groups: Vec<((i64, u64), SpeedGroup, usize, usize)> = Vec::new();
-    for (c, &(_, len, sum)) in cyc.cycles.iter().enumerate() {
-        let d = gcd(sum.unsigned_abs(), len as u64).max(1);
-        let key = (sum / d as i64, len as u64 / d);
-        match groups.iter_mut().find(|(k, ..)| *k == key) {
-            Some((_, gr, reached, at_t)) => {
-                gr.classes += 1;
-                gr.states += len as usize;
-                *reached += ends[c];
-                *at_t += on_at_t[c];
-            }
-            None => groups.push((
-                key,
-                SpeedGroup {
-                    speed: sum as f64 / (len as f64 * n as f64),
-                    classes: 1,
-                    states: len as usize,
-                    probability_at_t: 0.0,
-                    probability: 0.0,
-                    stall: sum == 0,
-                },
-                ends[c],
-                on_at_t[c],
-            )),
-        }
-    }
-    let stalled: usize = groups.iter().filter(|(_, gr, ..)| gr.stall).map(|&(.., at_t)| at_t).sum();
-    for (_, gr, reached, at_t) in &mut groups {
-        gr.probability = *reached as f64 / starts as f64;
-        gr.probability_at_t = *at_t as f64 / starts as f64;
-    }
-    let mut speeds: Vec<SpeedGroup> = groups.into_iter().map(|(_, g, ..)| g).collect();
-    speeds.sort_by(|a, b| b.speed.total_cmp(&a.speed));
+    let (expected_reward, percent_of_t) = ctx.finish(episodes.total as f64 / starts as f64);
+    let (speeds, stalled) = speed_groups(&cyc, &episodes, n, starts);
     let asymptotic_speed = speeds.iter().map(|s| s.probability * s.speed).sum();
     let stall = speeds.iter().any(|s| s.stall);
     let mut analysis = Analysis {
@@ -124,25 +75,102 @@ pub(crate) fn fixed_order(
         witness_note: None,
     };
     if stall && options.witness {
-        // The start that enters a stall cycle soonest.
-        let best = g
-            .starts
-            .iter()
-            .copied()
-            .filter(|&s| stall_cycle(cyc.cycle_of[s as usize]))
-            .min_by_key(|&s| cyc.distance[s as usize])
-            .expect("a stall cycle is reached from some start");
-        let prefix = cyc.distance[best as usize] as usize;
-        let cycle_len = cyc.cycles[cyc.cycle_of[best as usize] as usize].1 as usize;
-        let (_, labels, tables) = ordered::parts(g.keys[best as usize]);
-        let id_of_rank = |r: usize| if ctx.per_module { physics::nibble(tables, r) as u32 } else { r as u32 };
-        let ids: Vec<u32> = (0..n).map(|j| id_of_rank(physics::nibble(labels, j))).collect();
-        let start = ctx.start_by_id(physics, &ids);
-        let order: Vec<ModuleId> = (0..n).map(|r| ModuleId(id_of_rank(r))).collect();
-        let schedule = vec![order; prefix + cycle_len];
-        analysis.witness = Some(finish_witness(ctx, WitnessKind::Stall, start, schedule, prefix, ctx.config.order)?);
+        analysis.witness = Some(stall_witness(ctx, physics, g, &cyc)?);
     }
     Ok(analysis)
+}
+
+/// What the starts' episodes do: their summed Σx change, and per cycle how
+/// many starts end on it and how many are on it after `T` turns.
+struct Episodes {
+    total: i128,
+    ends: Vec<usize>,
+    on_at_t: Vec<usize>,
+}
+
+/// Follows every start for `turns` turns on the functional graph.
+fn follow_starts(g: &OrderedGraph, cyc: &ordered::Cycles, turns: u32) -> Episodes {
+    let mut e = Episodes { total: 0, ends: vec![0; cyc.cycles.len()], on_at_t: vec![0; cyc.cycles.len()] };
+    for &s in &g.starts {
+        let mut u = s as usize;
+        for _ in 0..turns {
+            e.total += g.dsum[u] as i128;
+            u = g.next[u] as usize;
+        }
+        e.ends[cyc.cycle_of[s as usize] as usize] += 1;
+        if cyc.distance[u] == 0 {
+            e.on_at_t[cyc.cycle_of[u] as usize] += 1;
+        }
+    }
+    e
+}
+
+/// The cycles grouped by exact speed (Σx change / length, reduced), fastest
+/// first, with the probabilities of ending on them, and the number of starts
+/// in a stall after `T` turns.
+fn speed_groups(cyc: &ordered::Cycles, e: &Episodes, n: usize, starts: usize) -> (Vec<SpeedGroup>, usize) {
+    let mut groups: Vec<((i64, u64), SpeedGroup, usize, usize)> = Vec::new();
+    for (c, &(_, len, sum)) in cyc.cycles.iter().enumerate() {
+        let d = gcd(sum.unsigned_abs(), len as u64).max(1);
+        let key = (sum / d as i64, len as u64 / d);
+        match groups.iter_mut().find(|(k, ..)| *k == key) {
+            Some((_, gr, reached, at_t)) => {
+                gr.classes += 1;
+                gr.states += len as usize;
+                *reached += e.ends[c];
+                *at_t += e.on_at_t[c];
+            }
+            None => groups.push((
+                key,
+                SpeedGroup {
+                    speed: sum as f64 / (len as f64 * n as f64),
+                    classes: 1,
+                    states: len as usize,
+                    probability_at_t: 0.0,
+                    probability: 0.0,
+                    stall: sum == 0,
+                },
+                e.ends[c],
+                e.on_at_t[c],
+            )),
+        }
+    }
+    let stalled: usize = groups.iter().filter(|(_, gr, ..)| gr.stall).map(|&(.., at_t)| at_t).sum();
+    for (_, gr, reached, at_t) in &mut groups {
+        gr.probability = *reached as f64 / starts as f64;
+        gr.probability_at_t = *at_t as f64 / starts as f64;
+    }
+    let mut speeds: Vec<SpeedGroup> = groups.into_iter().map(|(_, g, ..)| g).collect();
+    speeds.sort_by(|a, b| b.speed.total_cmp(&a.speed));
+    (speeds, stalled)
+}
+
+/// The witness of a stall: from the start that enters a stall cycle soonest,
+/// into the cycle and once around it.
+fn stall_witness(
+    ctx: &Context<'_>,
+    physics: &mut Physics<'_>,
+    g: &OrderedGraph,
+    cyc: &ordered::Cycles,
+) -> Result<Witness, VerifyError> {
+    let n = ctx.n;
+    let stall_cycle = |c: u32| cyc.cycles[c as usize].2 == 0;
+    let best = g
+        .starts
+        .iter()
+        .copied()
+        .filter(|&s| stall_cycle(cyc.cycle_of[s as usize]))
+        .min_by_key(|&s| cyc.distance[s as usize])
+        .expect("a stall cycle is reached from some start");
+    let prefix = cyc.distance[best as usize] as usize;
+    let cycle_len = cyc.cycles[cyc.cycle_of[best as usize] as usize].1 as usize;
+    let (_, labels, tables) = ordered::parts(g.keys[best as usize]);
+    let id_of_rank = |r: usize| if ctx.per_module { physics::nibble(tables, r) as u32 } else { r as u32 };
+    let ids: Vec<u32> = (0..n).map(|j| id_of_rank(physics::nibble(labels, j))).collect();
+    let start = ctx.start_by_id(physics, &ids);
+    let order: Vec<ModuleId> = (0..n).map(|r| ModuleId(id_of_rank(r))).collect();
+    let schedule = vec![order; prefix + cycle_len];
+    finish_witness(ctx, WitnessKind::Stall, start, schedule, prefix, ctx.config.order)
 }
 
 fn gcd(a: u64, b: u64) -> u64 {

@@ -32,28 +32,7 @@ pub(crate) fn random_order(
             mass_t[class_of[b] as usize] += at_t[b];
         }
     }
-    let mut groups: Vec<SpeedGroup> = Vec::new();
-    for (i, c) in classes.iter().enumerate() {
-        // With one speed, all the mass ends in its group.
-        let long_run = if one_speed { 1.0 } else { mass[i] };
-        match groups.iter_mut().find(|gr| (gr.speed - speeds[i]).abs() < 1e-12) {
-            Some(gr) => {
-                gr.classes += 1;
-                gr.states += c.states.len();
-                gr.probability_at_t += mass_t[i];
-                gr.probability = if one_speed { 1.0 } else { gr.probability + long_run };
-            }
-            None => groups.push(SpeedGroup {
-                speed: speeds[i],
-                classes: 1,
-                states: c.states.len(),
-                probability_at_t: mass_t[i],
-                probability: long_run,
-                stall: speeds[i].abs() < ZERO_SPEED,
-            }),
-        }
-    }
-    groups.sort_by(|a, b| b.speed.total_cmp(&a.speed));
+    let groups = speed_groups(&classes, &speeds, &mass, &mass_t);
     let stall_classes: Vec<usize> = (0..classes.len()).filter(|&i| speeds[i].abs() < ZERO_SPEED).collect();
     let stall = !stall_classes.is_empty();
     let stall_probability = 0.0 + stall_classes.iter().map(|&i| mass_t[i]).sum::<f64>();
@@ -89,6 +68,37 @@ pub(crate) fn random_order(
         }
     }
     Ok(analysis)
+}
+
+/// The classes grouped by speed, fastest first: how many, their states,
+/// the probability of being in one after `T` turns (`mass_t`) and in the
+/// long run (`mass`; empty when all classes have one speed, which then has
+/// it all).
+fn speed_groups(classes: &[classes::Class], speeds: &[f64], mass: &[f64], mass_t: &[f64]) -> Vec<SpeedGroup> {
+    let one_speed = mass.is_empty();
+    let mut groups: Vec<SpeedGroup> = Vec::new();
+    for (i, c) in classes.iter().enumerate() {
+        // With one speed, all the mass ends in its group.
+        let long_run = if one_speed { 1.0 } else { mass[i] };
+        match groups.iter_mut().find(|gr| (gr.speed - speeds[i]).abs() < 1e-12) {
+            Some(gr) => {
+                gr.classes += 1;
+                gr.states += c.states.len();
+                gr.probability_at_t += mass_t[i];
+                gr.probability = if one_speed { 1.0 } else { gr.probability + long_run };
+            }
+            None => groups.push(SpeedGroup {
+                speed: speeds[i],
+                classes: 1,
+                states: c.states.len(),
+                probability_at_t: mass_t[i],
+                probability: long_run,
+                stall: speeds[i].abs() < ZERO_SPEED,
+            }),
+        }
+    }
+    groups.sort_by(|a, b| b.speed.total_cmp(&a.speed));
+    groups
 }
 
 /// The probability of ending in each class, propagating the distribution
