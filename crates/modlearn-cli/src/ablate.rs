@@ -1,8 +1,9 @@
 //! `modlearn ablate`: what each ingredient of `--preset best` is worth. For
 //! every ingredient, (a) the preset without it (or, for an ingredient the
 //! preset leaves out, with it) and (b) the paper's GAPS with only it; every
-//! configuration over the same seeds, for each motion model. Writes
-//! `ablation.md` and `ablation.csv`.
+//! configuration over the same seeds, for each motion model. The DGAPS and
+//! IGAPS rows take their own preset's communication and stage ingredients out
+//! one at a time. Writes `ablation.md` and `ablation.csv`.
 
 use crate::output::{mean_std, write_atomic};
 use crate::train::{ResolvedTrain, SeedRun, progress_bar, train_seeds};
@@ -10,8 +11,9 @@ use anyhow::{Context, Result};
 use clap::Args;
 use modlearn_gaits::Gait;
 use modlearn_learn::{
-    Algo, BEST_BASELINE, BEST_SHARE_PARAMS, BEST_SHARE_REWARD, BEST_TAU_EPISODES, BEST_TAU_START, LearnConfig, Mask,
-    Normalize, Preset, WorldSpec, block_means,
+    Algo, BEST_BASELINE, BEST_SHARE_PARAMS, BEST_SHARE_REWARD, BEST_STAGE_SOFTEN, BEST_TAU_END, BEST_TAU_END_EPISODES,
+    BEST_TAU_END_START, BEST_TAU_EPISODES, BEST_TAU_START, Credit, Init, LastStage, LearnConfig, Mask, Normalize,
+    Preset, StageEnd, StageRestart, WorldSpec, block_means,
 };
 use modlearn_sim::{MotionModel, ObservationMode, rng_from_seed};
 use std::fmt::Write as _;
@@ -39,6 +41,12 @@ pub struct AblateArgs {
     /// Also the DGAPS rows (its preset, without each communication ingredient)
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
     pub dgaps: bool,
+    /// Also the IGAPS rows (its preset, without each stage ingredient)
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
+    pub igaps: bool,
+    /// IGAPS: robot sizes, strictly increasing, ending at --modules [default: 2,3,...,N]
+    #[arg(long, value_delimiter = ',')]
+    pub schedule: Option<Vec<usize>>,
     /// Worker threads for the seeds (0 = one per core)
     #[arg(long, default_value_t = 2)]
     pub threads: usize,
@@ -56,28 +64,51 @@ pub struct AblateArgs {
 /// One ingredient: how to switch it on (as the preset has it, or as
 /// measured when the preset leaves it out) and off (the paper's value).
 struct Ingredient {
-    name: &'static str,
+    name: String,
     on: fn(&mut LearnConfig),
     off: fn(&mut LearnConfig),
     is_on: fn(&LearnConfig) -> bool,
 }
 
+/// The warm start's strength in the ablation: the one measured in
+/// `docs/learning.md` (issue 11).
+const WARM_STRENGTH: f64 = 2.0;
+
+/// `12345` as `12,345`.
+fn thousands(n: u64) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
 fn gaps_ingredients() -> Vec<Ingredient> {
     vec![
         Ingredient {
-            name: "mask = illegal",
+            name: "mask = illegal".into(),
             on: |c| c.mask = Mask::Illegal,
             off: |c| c.mask = Mask::None,
             is_on: |c| c.mask == Mask::Illegal,
         },
         Ingredient {
-            name: "baseline β = 0.01",
+            name: format!("baseline β = {BEST_BASELINE}"),
             on: |c| c.baseline = BEST_BASELINE,
             off: |c| c.baseline = 0.0,
             is_on: |c| c.baseline > 0.0,
         },
         Ingredient {
-            name: "τ schedule 2 → 1 over 5,000",
+            name: "credit = to-go".into(),
+            on: |c| c.credit = Credit::ToGo,
+            off: |c| c.credit = Credit::Episode,
+            is_on: |c| c.credit == Credit::ToGo,
+        },
+        Ingredient {
+            name: format!("τ schedule {BEST_TAU_START} → 1 over {}", thousands(BEST_TAU_EPISODES)),
             on: |c| {
                 c.tau_start = BEST_TAU_START;
                 c.tau_episodes = BEST_TAU_EPISODES;
@@ -89,16 +120,43 @@ fn gaps_ingredients() -> Vec<Ingredient> {
             is_on: |c| c.tau_start > 0.0,
         },
         Ingredient {
-            name: "α decay t0 = 5,000",
+            name: format!(
+                "late sharpening to τ = {BEST_TAU_END} (episodes {}–{})",
+                thousands(BEST_TAU_END_START),
+                thousands(BEST_TAU_END_START + BEST_TAU_END_EPISODES)
+            ),
+            on: |c| {
+                c.tau_end = BEST_TAU_END;
+                c.tau_end_start = BEST_TAU_END_START;
+                c.tau_end_episodes = BEST_TAU_END_EPISODES;
+            },
+            off: |c| {
+                c.tau_end = 0.0;
+                c.tau_end_start = 0;
+                c.tau_end_episodes = 0;
+            },
+            is_on: |c| c.tau_end > 0.0,
+        },
+        Ingredient {
+            name: "α decay t0 = 5,000".into(),
             on: |c| c.alpha_decay = 5000,
             off: |c| c.alpha_decay = 0,
             is_on: |c| c.alpha_decay > 0,
         },
         Ingredient {
-            name: "normalize = row",
+            name: "normalize = row".into(),
             on: |c| c.normalize = Normalize::Row,
             off: |c| c.normalize = Normalize::None,
             is_on: |c| c.normalize == Normalize::Row,
+        },
+        Ingredient {
+            name: format!("warm start hand-fast × {WARM_STRENGTH}"),
+            on: |c| {
+                c.init = Init::HandFast;
+                c.init_strength = WARM_STRENGTH;
+            },
+            off: |c| c.init = Init::Zero,
+            is_on: |c| c.init != Init::Zero,
         },
     ]
 }
@@ -106,16 +164,53 @@ fn gaps_ingredients() -> Vec<Ingredient> {
 fn dgaps_ingredients() -> Vec<Ingredient> {
     vec![
         Ingredient {
-            name: "share_reward (gossip rounds)",
+            name: "share_reward (gossip rounds)".into(),
             on: |c| c.share_reward = BEST_SHARE_REWARD,
             off: |c| c.share_reward = 0,
             is_on: |c| c.share_reward > 0,
         },
         Ingredient {
-            name: "share_params (mixing μ)",
+            name: "share_params (mixing μ)".into(),
             on: |c| c.share_params = BEST_SHARE_PARAMS,
             off: |c| c.share_params = 0.0,
             is_on: |c| c.share_params > 0.0,
+        },
+    ]
+}
+
+/// The stage ingredients of IGAPS's preset (its GAPS ingredients are the
+/// GAPS rows').
+fn igaps_ingredients() -> Vec<Ingredient> {
+    vec![
+        Ingredient {
+            name: "normalize = episode".into(),
+            on: |c| c.normalize = Normalize::Episode,
+            off: |c| c.normalize = Normalize::None,
+            is_on: |c| c.normalize == Normalize::Episode,
+        },
+        Ingredient {
+            name: "stage_end = learned".into(),
+            on: |c| c.stage_end = StageEnd::Learned,
+            off: |c| c.stage_end = StageEnd::Plateau,
+            is_on: |c| c.stage_end == StageEnd::Learned,
+        },
+        Ingredient {
+            name: "last_stage = run-on".into(),
+            on: |c| c.last_stage = LastStage::RunOn,
+            off: |c| c.last_stage = LastStage::Stop,
+            is_on: |c| c.last_stage == LastStage::RunOn,
+        },
+        Ingredient {
+            name: format!("stage_soften = {BEST_STAGE_SOFTEN}"),
+            on: |c| c.stage_soften = BEST_STAGE_SOFTEN,
+            off: |c| c.stage_soften = 1.0,
+            is_on: |c| c.stage_soften < 1.0,
+        },
+        Ingredient {
+            name: "stage_restart = schedules".into(),
+            on: |c| c.stage_restart = StageRestart::Schedules,
+            off: |c| c.stage_restart = StageRestart::None,
+            is_on: |c| c.stage_restart == StageRestart::Schedules,
         },
     ]
 }
@@ -145,6 +240,19 @@ pub fn hand_fast_reward(motion: MotionModel, modules: usize, turns: u32, episode
 /// of at least `target` (the end of that block), if any.
 pub fn first_reach(rewards: &[f64], block: usize, target: f64) -> Option<u64> {
     block_means(rewards, block).iter().position(|&b| b >= target).map(|i| ((i + 1) * block) as u64)
+}
+
+/// [`first_reach`] of one run, counted from its first episode; for IGAPS
+/// only the last stage's episodes count (a smaller robot's reward is not
+/// this robot's), and only if that stage is the full robot's.
+fn first_reach_run(run: &SeedRun, modules: usize, block: usize, target: f64) -> Option<u64> {
+    let start = match run.stages.last() {
+        None => 0,
+        Some(s) if s.modules == modules => s.start_episode,
+        Some(_) => return None,
+    };
+    let from = (start as usize).min(run.rewards.len());
+    first_reach(&run.rewards[from..], block, target).map(|e| e + start)
 }
 
 fn median(xs: &mut [f64]) -> f64 {
@@ -188,46 +296,128 @@ fn train(
     Ok(Row { name: name.to_string(), learn, runs, wall: t.elapsed().as_secs_f64() })
 }
 
+/// `preset` with each ingredient switched the other way (`prefix − name`
+/// or `prefix + name`), and, with `alone`, `alone` plus only it.
+fn ingredient_rows(
+    out: &mut Vec<(String, LearnConfig)>,
+    prefix: &str,
+    preset: &LearnConfig,
+    alone: Option<&LearnConfig>,
+    ingredients: &[Ingredient],
+) {
+    for ing in ingredients {
+        let mut a = preset.clone();
+        let label = if (ing.is_on)(preset) {
+            (ing.off)(&mut a);
+            format!("{prefix} − {}", ing.name)
+        } else {
+            (ing.on)(&mut a);
+            format!("{prefix} + {}", ing.name)
+        };
+        out.push((label, a));
+        if let Some(plain) = alone {
+            let mut b = plain.clone();
+            (ing.on)(&mut b);
+            out.push((format!("paper + {} only", ing.name), b));
+        }
+    }
+}
+
 /// The rows of one motion model: `(label, config)`.
-fn configurations(dgaps: bool) -> Vec<(String, LearnConfig)> {
+fn configurations(dgaps: bool, igaps: Option<&[usize]>) -> Vec<(String, LearnConfig)> {
     let plain = LearnConfig::default();
     let best = LearnConfig::preset(Preset::Best, Algo::Gaps);
     let mut out = vec![
         ("GAPS, paper (`--preset paper`)".to_string(), plain.clone()),
         ("GAPS, `--preset best`".to_string(), best.clone()),
     ];
-    for ing in gaps_ingredients() {
-        let mut a = best.clone();
-        let label = if (ing.is_on)(&best) {
-            (ing.off)(&mut a);
-            format!("best − {}", ing.name)
-        } else {
-            (ing.on)(&mut a);
-            format!("best + {}", ing.name)
-        };
-        out.push((label, a));
-        let mut b = plain.clone();
-        (ing.on)(&mut b);
-        out.push((format!("paper + {} only", ing.name), b));
-    }
+    ingredient_rows(&mut out, "best", &best, Some(&plain), &gaps_ingredients());
     if dgaps {
         let dplain = LearnConfig { algo: Algo::Dgaps, ..LearnConfig::default() };
         let dbest = LearnConfig::preset(Preset::Best, Algo::Dgaps);
         out.push(("DGAPS, paper".to_string(), dplain));
         out.push(("DGAPS, `--preset best`".to_string(), dbest.clone()));
-        for ing in dgaps_ingredients() {
-            let mut a = dbest.clone();
-            let label = if (ing.is_on)(&dbest) {
-                (ing.off)(&mut a);
-                format!("DGAPS best − {}", ing.name)
-            } else {
-                (ing.on)(&mut a);
-                format!("DGAPS best + {}", ing.name)
-            };
-            out.push((label, a));
-        }
+        ingredient_rows(&mut out, "DGAPS best", &dbest, None, &dgaps_ingredients());
+    }
+    if let Some(schedule) = igaps {
+        let schedule = Some(schedule.to_vec());
+        let iplain = LearnConfig { algo: Algo::Igaps, schedule: schedule.clone(), ..LearnConfig::default() };
+        let ibest = LearnConfig { schedule, ..LearnConfig::preset(Preset::Best, Algo::Igaps) };
+        out.push(("IGAPS, paper".to_string(), iplain));
+        out.push(("IGAPS, `--preset best`".to_string(), ibest.clone()));
+        ingredient_rows(&mut out, "IGAPS best", &ibest, None, &igaps_ingredients());
     }
     out
+}
+
+/// The median, over the seeds whose last IGAPS stage converged, of that
+/// convergence counted from the run's first episode, and how many did.
+fn last_stage_convergence(runs: &[SeedRun]) -> Option<(f64, usize)> {
+    if runs.iter().all(|r| r.stages.is_empty()) {
+        return None;
+    }
+    let mut cum: Vec<f64> = runs
+        .iter()
+        .filter_map(|r| r.stages.last().and_then(|s| s.cumulative_episodes_to_convergence))
+        .map(|e| e as f64)
+        .collect();
+    let got = cum.len();
+    Some((median(&mut cum), got))
+}
+
+/// One row's Markdown and CSV lines, and its seed-by-seed list if it is a preset.
+fn row_lines(row: &Row, motion: MotionModel, modules: usize, hand: f64) -> (String, String, String) {
+    let target = 0.95 * hand;
+    let finals: Vec<f64> = row.runs.iter().map(|r| r.final_mean_reward).collect();
+    let (fm, fs) = mean_std(&finals);
+    let conv: Vec<f64> = row.runs.iter().filter_map(|r| r.episodes_to_convergence).map(|e| e as f64).collect();
+    let (cm, cs) = mean_std(&conv);
+    let reached = finals.iter().filter(|&&f| f >= target).count();
+    let beat = finals.iter().filter(|&&f| f >= hand).count();
+    let block = row.learn.convergence.block.max(1);
+    let mut firsts: Vec<f64> =
+        row.runs.iter().filter_map(|r| first_reach_run(r, modules, block, target)).map(|e| e as f64).collect();
+    let got = firsts.len();
+    let med = median(&mut firsts);
+    let n = row.runs.len();
+    let stage = last_stage_convergence(&row.runs);
+    let stage_md = stage.map_or("–".to_string(), |(m, k)| format!("{} ({k}/{n})", fmt(m, 0)));
+    let md = format!(
+        "| {} | {} ± {} | {}% | {beat}/{n} | {}/{n} | {} ± {} | {stage_md} | {reached}/{n} | {} ({got}/{n}) | {:.0} |\n",
+        row.name,
+        fmt(fm, 2),
+        fmt(fs, 2),
+        fmt(100.0 * fm / hand, 0),
+        conv.len(),
+        fmt(cm, 0),
+        fmt(cs, 0),
+        fmt(med, 0),
+        row.wall
+    );
+    let csv = format!(
+        "{},\"{}\",{n},{fm},{fs},{},{beat},{},{cm},{cs},{},{reached},{med},{}\n",
+        motion.name(),
+        row.name.replace('"', "\"\""),
+        100.0 * fm / hand,
+        conv.len(),
+        stage.map_or(String::new(), |(m, _)| m.to_string()),
+        row.wall
+    );
+    let mut per_seed = String::new();
+    if row.name.contains("--preset best") {
+        let _ = writeln!(
+            per_seed,
+            "\n`{}`, {}: per seed (seed: `L`, episodes to convergence, first 95%)\n",
+            motion.name(),
+            row.name
+        );
+        for r in &row.runs {
+            let conv = r.episodes_to_convergence.map_or("did not converge".to_string(), |e| e.to_string());
+            let first = first_reach_run(r, modules, block, target).map_or("never".to_string(), |e| e.to_string());
+            let _ = writeln!(per_seed, "- seed {}: {:.2}, {conv}, {first}", r.seed, r.final_mean_reward);
+        }
+    }
+    (md, csv, per_seed)
 }
 
 pub fn main(args: AblateArgs) -> Result<()> {
@@ -240,20 +430,41 @@ pub fn main(args: AblateArgs) -> Result<()> {
         let world = modlearn_sim::WorldConfig { motion, turns: args.turns, ..Default::default() };
         crate::limits::check_default_world(&world, &[], args.modules, modlearn_sim::Pos::new(0, 0))?;
     }
-    let configs = configurations(args.dgaps);
+    let schedule =
+        args.igaps.then(|| args.schedule.clone().unwrap_or_else(|| LearnConfig::default().schedule_for(args.modules)));
+    if let Some(s) = &schedule {
+        // Refused before hours of GAPS rows, not after.
+        let igaps = LearnConfig { algo: Algo::Igaps, schedule: Some(s.clone()), ..LearnConfig::default() };
+        igaps.validate(args.modules, args.turns).context("--schedule")?;
+    }
+    let configs = configurations(args.dgaps, schedule.as_deref());
     let total = configs.len() * args.motion.len();
     let mut md = String::new();
     let mut csv = String::from(
-        "motion,configuration,seeds,final_mean,final_std,percent_of_hand_fast,converged,conv_mean,conv_std,reached_95,first_95_median,wall_seconds\n",
+        "motion,configuration,seeds,final_mean,final_std,percent_of_hand_fast,seeds_at_hand_fast,converged,conv_mean,conv_std,igaps_last_stage_cumulative_median,reached_95,first_95_median,wall_seconds\n",
     );
+    let quick = if args.seeds < 10 {
+        format!(" **A quick look: {} seed(s), fewer than the 10 a learning claim needs.**", args.seeds)
+    } else {
+        String::new()
+    };
+    let igaps_note = schedule.as_ref().map_or(String::new(), |s| {
+        let sizes: Vec<String> = s.iter().map(|n| n.to_string()).collect();
+        format!(
+            " IGAPS rows: schedule {}; \"last stage\" is the median, over the seeds whose last stage \
+             converged (online rule), of that convergence counted from the run's first episode.",
+            sizes.join(",")
+        )
+    });
     let _ = writeln!(
         md,
-        "# Ablation of `--preset best`\n\n{} modules, T = {}, {} episodes per seed, seeds 1–{}. \
+        "# Ablation of `--preset best`\n\n{} modules, T = {}, {} episodes per seed, seeds 1–{}.{quick} \
          Final reward: SPEC section 9's `L` (mean of the last 10 blocks of 100 episodes), \
-         mean ± sample std over the seeds. Episodes to convergence: mean ± std over the \
+         mean ± sample std over the seeds. \"≥ hand-fast\": seeds whose `L` ≥ hand-fast's mean. \
+         Episodes to convergence: mean ± std over the \
          converged seeds. \"95%\": seeds whose `L` ≥ 0.95 × hand-fast; \"first 95%\": median \
          over the seeds that got there of the first block of 100 episodes whose mean ≥ \
-         0.95 × hand-fast (its last episode).\n",
+         0.95 × hand-fast (its last episode; IGAPS: in its last stage, counted from the run's first episode).{igaps_note}\n",
         args.modules, args.turns, args.episodes, args.seeds
     );
     let mut k = 0;
@@ -261,63 +472,20 @@ pub fn main(args: AblateArgs) -> Result<()> {
     for &motion in &args.motion {
         let spec = world_spec(motion, args.modules, args.turns);
         let hand = hand_fast_reward(motion, args.modules, args.turns, args.eval_episodes)?;
-        let target = 0.95 * hand;
         let _ = writeln!(
             md,
-            "## `{}` model (hand-fast: {:.2}, 95% = {:.2})\n\n| configuration | final reward | % of hand-fast | converged | episodes to convergence | `L` ≥ 95% | first 95% (median) | wall s |\n|---|---|---|---|---|---|---|---|",
+            "## `{}` model (hand-fast: {:.2}, 95% = {:.2})\n\n| configuration | final reward | % of hand-fast | ≥ hand-fast | converged | episodes to convergence | last stage | `L` ≥ 95% | first 95% (median) | wall s |\n|---|---|---|---|---|---|---|---|---|---|",
             motion.name(),
             hand,
-            target
+            0.95 * hand
         );
         for (name, learn) in &configs {
             k += 1;
             let row = train(&args, &spec, name, learn, (k, total), started)?;
-            let finals: Vec<f64> = row.runs.iter().map(|r| r.final_mean_reward).collect();
-            let (fm, fs) = mean_std(&finals);
-            let conv: Vec<f64> = row.runs.iter().filter_map(|r| r.episodes_to_convergence).map(|e| e as f64).collect();
-            let (cm, cs) = mean_std(&conv);
-            let reached = finals.iter().filter(|&&f| f >= target).count();
-            let block = row.learn.convergence.block.max(1);
-            let mut firsts: Vec<f64> =
-                row.runs.iter().filter_map(|r| first_reach(&r.rewards, block, target)).map(|e| e as f64).collect();
-            let got = firsts.len();
-            let med = median(&mut firsts);
-            let n = row.runs.len();
-            let _ = writeln!(
-                md,
-                "| {} | {} ± {} | {}% | {}/{n} | {} ± {} | {reached}/{n} | {} ({got}/{n}) | {:.0} |",
-                row.name,
-                fmt(fm, 2),
-                fmt(fs, 2),
-                fmt(100.0 * fm / hand, 0),
-                conv.len(),
-                fmt(cm, 0),
-                fmt(cs, 0),
-                fmt(med, 0),
-                row.wall
-            );
-            if row.name.contains("--preset best") {
-                let _ = writeln!(
-                    per_seed,
-                    "\n`{}`, {}: per seed (seed: `L`, episodes to convergence, first 95%)\n",
-                    motion.name(),
-                    row.name
-                );
-                for r in &row.runs {
-                    let conv = r.episodes_to_convergence.map_or("did not converge".to_string(), |e| e.to_string());
-                    let first = first_reach(&r.rewards, block, target).map_or("never".to_string(), |e| e.to_string());
-                    let _ = writeln!(per_seed, "- seed {}: {:.2}, {conv}, {first}", r.seed, r.final_mean_reward);
-                }
-            }
-            let _ = writeln!(
-                csv,
-                "{},\"{}\",{n},{fm},{fs},{},{},{cm},{cs},{reached},{med},{}",
-                motion.name(),
-                row.name.replace('"', "\"\""),
-                100.0 * fm / hand,
-                conv.len(),
-                row.wall
-            );
+            let (m, c, p) = row_lines(&row, motion, args.modules, hand);
+            md.push_str(&m);
+            csv.push_str(&c);
+            per_seed.push_str(&p);
         }
         md.push('\n');
     }
