@@ -53,7 +53,10 @@ pub fn main(args: EvalArgs) -> Result<()> {
         world_args.turns = world_args.turns.or(Some(t.turns));
         world_args.timing = world_args.timing.or(Some(t.timing));
     }
-    if policy.per_module() && world_args.scenario.is_none() {
+    // A shared table runs at any size, but the size it learned at is the
+    // one a user evaluates unless told otherwise (a 16-module policy
+    // silently scored on 9 modules misleads).
+    if world_args.scenario.is_none() {
         world_args.modules = world_args.modules.or(Some(policy.modules));
     }
     let resolved = world_args.resolve()?;

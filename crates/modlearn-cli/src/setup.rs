@@ -13,7 +13,8 @@ use std::path::PathBuf;
 #[derive(Args, Debug, Clone, Default)]
 pub struct WorldArgs {
     /// Number of modules N, in the default start shape (a floor(sqrt N)-high
-    /// rectangle on the ground at x = 0) [default: 9, or the scenario's robot]
+    /// rectangle on the ground at x = 0) [default: 9, or the scenario's robot; eval:
+    /// the policy's]
     #[arg(long, short = 'n')]
     pub modules: Option<usize>,
     /// Turns per episode T [default: 50, or the scenario's `turns`]

@@ -2,6 +2,7 @@
 
 mod corpus;
 mod errors;
+mod learning;
 mod limits;
 mod train;
 mod verify;
