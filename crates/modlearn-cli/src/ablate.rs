@@ -10,6 +10,7 @@ use crate::train::{ResolvedTrain, SeedRun, progress_bar, train_seeds};
 use anyhow::{Context, Result};
 use clap::Args;
 use modlearn_gaits::Gait;
+use modlearn_learn::stats;
 use modlearn_learn::{
     Algo, BEST_BASELINE, BEST_SHARE_PARAMS, BEST_SHARE_REWARD, BEST_STAGE_SOFTEN, BEST_TAU_END, BEST_TAU_END_EPISODES,
     BEST_TAU_END_START, BEST_TAU_EPISODES, BEST_TAU_START, Credit, Init, LastStage, LearnConfig, Mask, Normalize,
@@ -255,13 +256,24 @@ fn first_reach_run(run: &SeedRun, modules: usize, block: usize, target: f64) -> 
     first_reach(&run.rewards[from..], block, target).map(|e| e + start)
 }
 
-fn median(xs: &mut [f64]) -> f64 {
-    if xs.is_empty() {
-        return f64::NAN;
-    }
-    xs.sort_by(f64::total_cmp);
-    let n = xs.len();
-    if n % 2 == 1 { xs[n / 2] } else { (xs[n / 2 - 1] + xs[n / 2]) / 2.0 }
+fn median(xs: &[f64]) -> f64 {
+    stats::median(xs).unwrap_or(f64::NAN)
+}
+
+/// The IQM of the seeds' final rewards with its 95% bootstrap interval (the
+/// report's statistics, `docs/statistics.md`).
+fn iqm_ci(finals: &[f64]) -> (f64, f64, f64) {
+    let point = stats::iqm(finals).unwrap_or(f64::NAN);
+    let iqm = |x: &[f64]| stats::iqm(x).unwrap_or(f64::NAN);
+    let (lo, hi) = stats::stratified_bootstrap_ci(
+        &[finals],
+        iqm,
+        stats::DEFAULT_BOOTSTRAP_REPS,
+        stats::DEFAULT_CONFIDENCE,
+        stats::DEFAULT_BOOTSTRAP_SEED,
+    )
+    .unwrap_or((f64::NAN, f64::NAN));
+    (point, lo, hi)
 }
 
 fn fmt(x: f64, digits: usize) -> String {
@@ -356,13 +368,13 @@ fn last_stage_convergence(runs: &[SeedRun]) -> Option<(f64, usize)> {
     if runs.iter().all(|r| r.stages.is_empty()) {
         return None;
     }
-    let mut cum: Vec<f64> = runs
+    let cum: Vec<f64> = runs
         .iter()
         .filter_map(|r| r.stages.last().and_then(|s| s.cumulative_episodes_to_convergence))
         .map(|e| e as f64)
         .collect();
     let got = cum.len();
-    Some((median(&mut cum), got))
+    Some((median(&cum), got))
 }
 
 /// One row's Markdown and CSV lines, and its seed-by-seed list if it is a preset.
@@ -375,18 +387,22 @@ fn row_lines(row: &Row, motion: MotionModel, modules: usize, hand: f64) -> (Stri
     let reached = finals.iter().filter(|&&f| f >= target).count();
     let beat = finals.iter().filter(|&&f| f >= hand).count();
     let block = row.learn.convergence.block.max(1);
-    let mut firsts: Vec<f64> =
+    let firsts: Vec<f64> =
         row.runs.iter().filter_map(|r| first_reach_run(r, modules, block, target)).map(|e| e as f64).collect();
     let got = firsts.len();
-    let med = median(&mut firsts);
+    let med = median(&firsts);
+    let (iqm, iqm_lo, iqm_hi) = iqm_ci(&finals);
     let n = row.runs.len();
     let stage = last_stage_convergence(&row.runs);
     let stage_md = stage.map_or("–".to_string(), |(m, k)| format!("{} ({k}/{n})", fmt(m, 0)));
     let md = format!(
-        "| {} | {} ± {} | {}% | {beat}/{n} | {}/{n} | {} ± {} | {stage_md} | {reached}/{n} | {} ({got}/{n}) | {:.0} |\n",
+        "| {} | {} ± {} | {} [{}, {}] | {}% | {beat}/{n} | {}/{n} | {} ± {} | {stage_md} | {reached}/{n} | {} ({got}/{n}) | {:.0} |\n",
         row.name,
         fmt(fm, 2),
         fmt(fs, 2),
+        fmt(iqm, 2),
+        fmt(iqm_lo, 2),
+        fmt(iqm_hi, 2),
         fmt(100.0 * fm / hand, 0),
         conv.len(),
         fmt(cm, 0),
@@ -395,7 +411,7 @@ fn row_lines(row: &Row, motion: MotionModel, modules: usize, hand: f64) -> (Stri
         row.wall
     );
     let csv = format!(
-        "{},\"{}\",{n},{fm},{fs},{},{beat},{},{cm},{cs},{},{reached},{med},{}\n",
+        "{},\"{}\",{n},{fm},{fs},{},{beat},{},{cm},{cs},{},{reached},{med},{},{iqm},{iqm_lo},{iqm_hi}\n",
         motion.name(),
         row.name.replace('"', "\"\""),
         100.0 * fm / hand,
@@ -441,7 +457,7 @@ pub fn main(args: AblateArgs) -> Result<()> {
     let total = configs.len() * args.motion.len();
     let mut md = String::new();
     let mut csv = String::from(
-        "motion,configuration,seeds,final_mean,final_std,percent_of_hand_fast,seeds_at_hand_fast,converged,conv_mean,conv_std,igaps_last_stage_cumulative_median,reached_95,first_95_median,wall_seconds\n",
+        "motion,configuration,seeds,final_mean,final_std,percent_of_hand_fast,seeds_at_hand_fast,converged,conv_mean,conv_std,igaps_last_stage_cumulative_median,reached_95,first_95_median,wall_seconds,final_iqm,final_iqm_ci_low,final_iqm_ci_high\n",
     );
     let quick = if args.seeds < 10 {
         format!(" **A quick look: {} seed(s), fewer than the 10 a learning claim needs.**", args.seeds)
@@ -460,7 +476,8 @@ pub fn main(args: AblateArgs) -> Result<()> {
         md,
         "# Ablation of `--preset best`\n\n{} modules, T = {}, {} episodes per seed, seeds 1–{}.{quick} \
          Final reward: SPEC section 9's `L` (mean of the last 10 blocks of 100 episodes), \
-         mean ± sample std over the seeds. \"≥ hand-fast\": seeds whose `L` ≥ hand-fast's mean. \
+         mean ± sample std over the seeds, and its interquartile mean with a 95% bootstrap interval \
+         (`docs/statistics.md`). \"≥ hand-fast\": seeds whose `L` ≥ hand-fast's mean. \
          Episodes to convergence: mean ± std over the \
          converged seeds. \"95%\": seeds whose `L` ≥ 0.95 × hand-fast; \"first 95%\": median \
          over the seeds that got there of the first block of 100 episodes whose mean ≥ \
@@ -474,7 +491,7 @@ pub fn main(args: AblateArgs) -> Result<()> {
         let hand = hand_fast_reward(motion, args.modules, args.turns, args.eval_episodes)?;
         let _ = writeln!(
             md,
-            "## `{}` model (hand-fast: {:.2}, 95% = {:.2})\n\n| configuration | final reward | % of hand-fast | ≥ hand-fast | converged | episodes to convergence | last stage | `L` ≥ 95% | first 95% (median) | wall s |\n|---|---|---|---|---|---|---|---|---|---|",
+            "## `{}` model (hand-fast: {:.2}, 95% = {:.2})\n\n| configuration | final reward | IQM [95% CI] | % of hand-fast | ≥ hand-fast | converged | episodes to convergence | last stage | `L` ≥ 95% | first 95% (median) | wall s |\n|---|---|---|---|---|---|---|---|---|---|---|",
             motion.name(),
             hand,
             0.95 * hand
