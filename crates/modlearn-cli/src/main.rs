@@ -2,10 +2,14 @@
 
 mod ablate;
 mod bench;
+mod course;
 mod eval;
+mod family;
 mod output;
+mod per_world;
 mod plot;
 mod policy;
+mod policy_cmd;
 mod reproduce;
 mod rules;
 mod run;
@@ -44,6 +48,10 @@ enum Command {
     Eval(eval::EvalArgs),
     /// Print the deterministic rules (argmax θ) of a learned policy as 3×3 pictures.
     Rules(rules::RulesArgs),
+    /// Generate an obstacle course (steps, walls, overhangs, ramps) as a scenario file.
+    Course(course::CourseArgs),
+    /// Operations on policy files: `convert --to ternary IN OUT`.
+    Policy(policy_cmd::PolicyArgs),
 }
 
 fn main() {
@@ -58,6 +66,8 @@ fn main() {
         Command::Merge(args) => train::merge(args),
         Command::Show(args) => show::main(args),
         Command::Rules(args) => rules::main(args),
+        Command::Course(args) => course::main(args),
+        Command::Policy(args) => policy_cmd::main(args),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -9,7 +9,9 @@ use clap::Args;
 use modlearn_sim::{TraceWriter, percent_of_t, rng_from_seed};
 use std::path::PathBuf;
 
-/// Flags of `modlearn run`.
+/// Flags of `modlearn run`. With a world family (`--scenario` repeated or a
+/// folder, `--modules A..B` or `A,B,C`) it prints one row per world and the
+/// mean over the worlds; each world is run from `--seed` afresh.
 #[derive(Args, Debug)]
 pub struct RunArgs {
     #[command(flatten)]
@@ -35,6 +37,20 @@ pub struct RunArgs {
 
 pub fn main(args: RunArgs) -> Result<()> {
     anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
+    if args.world.is_family() {
+        anyhow::ensure!(args.trace.is_none(), "--trace writes one episode of one world; it takes no world family");
+        let members = args.world.resolve_family()?;
+        let rows = crate::per_world::evaluate(&members, args.episodes, args.seed, |w| controller(&args.controller, w))?;
+        crate::per_world::print(
+            &rows,
+            &members[0].resolved.config,
+            &args.controller,
+            args.seed,
+            args.episodes,
+            args.json,
+        );
+        return Ok(());
+    }
     let resolved = args.world.resolve()?;
     let mut world = resolved.world()?;
     let mut ctrl = controller(&args.controller, &world)?;

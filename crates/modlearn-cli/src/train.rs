@@ -1,15 +1,15 @@
 //! `modlearn train`: learn a controller over one or many seeds, in parallel,
 //! with checkpoints, resume, and results written atomically into `--out DIR`.
 
+use crate::family::{Scenarios, new_trainer, relative_to, resume_trainer, world_family};
 use crate::output::{mean_std, write_atomic};
-use crate::setup::WorldArgs;
+use crate::setup::{Sizes, WorldArgs};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use modlearn_learn::{
-    Algo, Checkpoint, Exploration, LearnConfig, Mask, Normalize, Preset, ShapeSpec, Trainer, WorldSpec,
+    Algo, Checkpoint, Exploration, LearnConfig, Mask, Normalize, Preset, Trainer, WorldFamily, WorldSpec,
 };
-use modlearn_sim::Pos;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
@@ -70,6 +70,10 @@ pub struct TrainArgs {
     /// DGAPS: neighbour parameter mixing μ in [0, 1] after each update (0 = off) [default: 0]
     #[arg(long, value_name = "MU", allow_negative_numbers = true)]
     pub share_params: Option<f64>,
+    /// On a world family: the reward baseline over the run's episodes (run)
+    /// or one per world (world; --preset best) [default: run]
+    #[arg(long)]
+    pub baseline_scope: Option<modlearn_learn::BaselineScope>,
     /// Q-learning: exploration rate ε of ε-greedy [default: 0.1]
     #[arg(long, allow_negative_numbers = true)]
     pub epsilon: Option<f64>,
@@ -164,14 +168,16 @@ pub fn parse_seeds(s: &str) -> Result<Seeds, String> {
 #[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct WorldSection {
-    pub modules: Option<usize>,
+    /// One size, or a family's sizes (`"4..25"`, `[4, 9]`).
+    pub modules: Option<Sizes>,
     pub turns: Option<u32>,
     pub motion: Option<modlearn_sim::MotionModel>,
     pub order: Option<modlearn_sim::ModuleOrder>,
     pub observation: Option<modlearn_sim::ObservationMode>,
     pub ground: Option<modlearn_sim::GroundMode>,
     pub timing: Option<modlearn_sim::DecisionTiming>,
-    pub scenario: Option<PathBuf>,
+    /// One scenario file, or a family's files and folders.
+    pub scenario: Option<Scenarios>,
 }
 
 /// The `[run]` section.
@@ -215,6 +221,9 @@ pub struct TrainFile {
     /// `[world]`, which is what a user edits.
     #[serde(skip_serializing)]
     pub spec: Option<toml::Value>,
+    /// The exact worlds of a written family run; accepted and rebuilt from `[world]`, as `spec`.
+    #[serde(skip_serializing)]
+    pub family: Option<toml::Value>,
 }
 
 /// The resolved configuration written to `DIR/config.toml`: every value, with
@@ -225,7 +234,11 @@ pub struct ResolvedTrain {
     pub world: WorldSection,
     pub learn: LearnConfig,
     pub run: RunSection,
+    /// The world (of a family: its largest robot's).
     pub spec: WorldSpec,
+    /// The worlds of a family run, in order (absent for one world).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub family: Option<WorldFamily>,
 }
 
 pub fn load_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
@@ -254,7 +267,7 @@ impl TrainArgs {
             ("--observation", w.observation.is_some()),
             ("--ground", w.ground.is_some()),
             ("--timing", w.timing.is_some()),
-            ("--scenario", w.scenario.is_some()),
+            ("--scenario", !w.scenario.is_empty()),
             ("--algo", self.algo.is_some()),
             ("--episodes", self.episodes.is_some()),
             ("--preset", self.preset.is_some()),
@@ -268,6 +281,7 @@ impl TrainArgs {
             ("--normalize", self.normalize.is_some()),
             ("--share-reward", self.share_reward.is_some()),
             ("--share-params", self.share_params.is_some()),
+            ("--baseline-scope", self.baseline_scope.is_some()),
             ("--epsilon", self.epsilon.is_some()),
             ("--gamma", self.gamma.is_some()),
             ("--q-alpha", self.q_alpha.is_some()),
@@ -303,7 +317,7 @@ impl TrainArgs {
         let w = &self.world;
         let fw = &mut file.world;
         let world_args = WorldArgs {
-            modules: w.modules.or(fw.modules),
+            modules: w.modules.clone().or(fw.modules.clone()),
             turns: w.turns.or(fw.turns),
             motion: w.motion.or(fw.motion),
             order: w.order.or(fw.order),
@@ -311,16 +325,32 @@ impl TrainArgs {
             ground: w.ground.or(fw.ground),
             timing: w.timing.or(fw.timing),
             // A scenario named in a config file is relative to that file's folder.
-            scenario: w.scenario.clone().or(fw.scenario.as_ref().map(|sc| match &self.config {
-                Some(cfg) if sc.is_relative() => cfg.parent().unwrap_or(Path::new("")).join(sc),
-                _ => sc.clone(),
-            })),
+            scenario: if w.scenario.is_empty() {
+                let listed = fw.scenario.iter().flat_map(|s| s.0.iter());
+                listed
+                    .map(|sc| match &self.config {
+                        Some(cfg) if sc.is_relative() => {
+                            crate::family::lexical(&cfg.parent().unwrap_or(Path::new("")).join(sc))
+                        }
+                        _ => sc.clone(),
+                    })
+                    .collect()
+            } else {
+                w.scenario.clone()
+            },
         };
         let from = |what: &str| match &self.config {
             Some(p) => format!("{what} (flags, then {})", p.display()),
             None => what.to_string(),
         };
-        let resolved = world_args.resolve().with_context(|| from("in the world settings"))?;
+        let members = world_args.resolve_family().with_context(|| from("in the world settings"))?;
+        let family = if members.len() > 1 {
+            Some(world_family(&members).with_context(|| from("in the world settings"))?)
+        } else {
+            None
+        };
+        let home = family.as_ref().map_or(0, |f| f.largest());
+        let resolved = &members[home].resolved;
         modlearn_learn::LearnOverrides {
             algo: self.algo,
             alpha: self.alpha,
@@ -333,6 +363,7 @@ impl TrainArgs {
             normalize: self.normalize,
             share_reward: self.share_reward,
             share_params: self.share_params,
+            baseline_scope: self.baseline_scope,
             epsilon: self.epsilon,
             gamma: self.gamma,
             q_alpha: self.q_alpha,
@@ -377,29 +408,23 @@ impl TrainArgs {
             l.schedule = Some(l.schedule_for(n));
         }
         l.validate(n, turns).with_context(|| from("in the learning settings"))?;
-        let is_default_shape = world_args.scenario.is_none() || world_args.modules.is_some();
-        let spec = WorldSpec {
-            config: resolved.config,
-            obstacles: resolved.obstacles.clone(),
-            shape: if is_default_shape {
-                let x = resolved.shape.iter().map(|p| p.x).min().unwrap_or(0);
-                ShapeSpec::Default { modules: n, origin: Pos::new(x, 0) }
-            } else {
-                ShapeSpec::Cells(resolved.shape.clone())
-            },
-        };
+        let spec = members[home].spec();
         spec.build(None)?;
+        if let Some(f) = &family {
+            // Builds every world, and refuses what a family cannot do (IGAPS over sizes).
+            Trainer::new_family(f, l, 0).with_context(|| from("in the world family"))?;
+        }
         let world = WorldSection {
-            modules: Some(n),
+            modules: if family.is_some() { world_args.modules.clone() } else { Some(Sizes::one(n)) },
             turns: Some(turns),
             motion: Some(resolved.config.motion),
             order: Some(resolved.config.order),
             observation: Some(resolved.config.observation),
             ground: Some(resolved.config.ground),
             timing: Some(resolved.config.timing),
-            scenario: world_args.scenario,
+            scenario: Some(Scenarios(world_args.scenario_files()?)).filter(|s| !s.0.is_empty()),
         };
-        Ok(ResolvedTrain { world, learn: file.learn, run: file.run, spec })
+        Ok(ResolvedTrain { world, learn: file.learn, run: file.run, spec, family })
     }
 }
 
@@ -441,7 +466,7 @@ impl ResolvedTrain {
         learn.validate(spec.modules(), turns)?;
         Ok(ResolvedTrain {
             world: WorldSection {
-                modules: Some(spec.modules()),
+                modules: Some(Sizes::one(spec.modules())),
                 turns: Some(turns),
                 motion: Some(spec.config.motion),
                 order: Some(spec.config.order),
@@ -453,6 +478,7 @@ impl ResolvedTrain {
             learn,
             run: RunSection { episodes, seeds, threads, ..RunSection::default() },
             spec: spec.clone(),
+            family: None,
         })
     }
 }
@@ -495,11 +521,11 @@ fn run_seed(
         let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
         let ck: SeedCheckpoint =
             serde_json::from_str(&text).with_context(|| format!("corrupt checkpoint {}", path.display()))?;
-        let t = Trainer::resume(&cfg.spec, &cfg.learn, ck.trainer)
+        let t = resume_trainer(&cfg.spec, cfg.family.as_ref(), &cfg.learn, ck.trainer)
             .with_context(|| format!("cannot resume from {}", path.display()))?;
         (t, ck.wall_seconds)
     } else {
-        (Trainer::new(&cfg.spec, &cfg.learn, seed)?, 0.0)
+        (new_trainer(&cfg.spec, cfg.family.as_ref(), &cfg.learn, seed)?, 0.0)
     };
     bar.inc(trainer.episodes_done());
     let total = cfg.run.episodes;
@@ -577,8 +603,12 @@ pub fn main(args: TrainArgs) -> Result<()> {
             (cfg, dir.clone())
         }
         None => {
-            let cfg = args.resolve()?;
+            let mut cfg = args.resolve()?;
             let dir = args.out.clone().unwrap_or_else(|| PathBuf::from(format!("results/train-{}", cfg.learn.algo)));
+            // config.toml names its scenarios relative to its own folder.
+            if let Some(sc) = &mut cfg.world.scenario {
+                sc.0 = sc.0.iter().map(|p| relative_to(p, &dir)).collect();
+            }
             if dir.join("config.toml").exists() {
                 bail!(
                     "{} already holds a run: continue it with `modlearn train --resume {}`, or choose another --out",
@@ -672,7 +702,8 @@ pub fn curve_csv(runs: &[&SeedRun], block: usize) -> String {
 }
 
 pub fn summary_json(cfg: &ResolvedTrain, runs: &[SeedRun]) -> serde_json::Value {
-    let summary = modlearn_learn::TrainSummary::new(&cfg.spec, &cfg.learn, cfg.run.episodes, runs);
+    let summary = modlearn_learn::TrainSummary::new(&cfg.spec, &cfg.learn, cfg.run.episodes, runs)
+        .with_family(cfg.family.as_ref());
     serde_json::to_value(summary).expect("a summary is plain data")
 }
 
@@ -715,7 +746,7 @@ fn load_seed(dir: &Path, seed: u64, cfg: &ResolvedTrain, summary: &serde_json::V
     let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
     let ck: SeedCheckpoint =
         serde_json::from_str(&text).with_context(|| format!("corrupt checkpoint {}", path.display()))?;
-    let trainer = Trainer::resume(&cfg.spec, &cfg.learn, ck.trainer)?;
+    let trainer = resume_trainer(&cfg.spec, cfg.family.as_ref(), &cfg.learn, ck.trainer)?;
     let run = summary["runs"]
         .as_array()
         .and_then(|runs| runs.iter().find(|r| r["seed"].as_u64() == Some(seed)))
@@ -770,6 +801,14 @@ pub fn merge(args: MergeArgs) -> Result<()> {
         }
     }
     cfg.run.seeds = runs.iter().map(|r| r.seed).collect();
+    if let Some(sc) = &mut cfg.world.scenario {
+        // Relative to the first shard's folder, as it was written; now relative to the merged folder.
+        let first = &args.dirs[0];
+        sc.0 =
+            sc.0.iter()
+                .map(|p| relative_to(&if p.is_relative() { first.join(p) } else { p.clone() }, &args.out))
+                .collect();
+    }
     cfg.run.shard = None;
     cfg.run.all_seeds = None;
     write_atomic(&args.out.join("config.toml"), toml::to_string(&cfg)?.as_bytes())?;

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::convergence::ConvergenceParams;
 use crate::error::LearnError;
+use crate::family::BaselineScope;
 use crate::gaps::{Comm, GapsOptions, Normalize};
 use crate::policy::Mask;
 use crate::qlearn::QParams;
@@ -228,6 +229,9 @@ pub struct LearnConfig {
     pub share_reward: u32,
     /// DGAPS: neighbour parameter mixing `μ ∈ [0, 1]` after the update (0 = off).
     pub share_params: f64,
+    /// On a world family: one reward baseline for the run, or one per world
+    /// (no effect on one world, or without a baseline).
+    pub baseline_scope: BaselineScope,
 }
 
 /// A named set of ingredients (`modlearn train --preset NAME`).
@@ -287,6 +291,7 @@ impl Default for LearnConfig {
             normalize: Normalize::None,
             share_reward: 0,
             share_params: 0.0,
+            baseline_scope: BaselineScope::Run,
         }
     }
 }
@@ -323,6 +328,7 @@ impl LearnConfig {
                     tau_start: BEST_TAU_START,
                     tau_episodes: BEST_TAU_EPISODES,
                     normalize: Normalize::None,
+                    baseline_scope: BaselineScope::World,
                     ..base
                 };
                 if algo == Algo::Dgaps {
@@ -436,6 +442,8 @@ pub struct LearnOverrides {
     pub share_reward: Option<u32>,
     /// `share_params`.
     pub share_params: Option<f64>,
+    /// `baseline_scope`.
+    pub baseline_scope: Option<BaselineScope>,
     /// `q.epsilon`.
     pub epsilon: Option<f64>,
     /// `q.gamma`.
@@ -471,6 +479,7 @@ impl LearnOverrides {
         set(&mut config.normalize, &self.normalize);
         set(&mut config.share_reward, &self.share_reward);
         set(&mut config.share_params, &self.share_params);
+        set(&mut config.baseline_scope, &self.baseline_scope);
         set(&mut config.q.epsilon, &self.epsilon);
         set(&mut config.q.gamma, &self.gamma);
         set(&mut config.q.alpha, &self.q_alpha);

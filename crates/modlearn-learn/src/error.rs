@@ -41,6 +41,10 @@ pub enum LearnError {
     /// A policy file whose contents do not fit together or do not fit the world.
     #[error("invalid policy: {0}")]
     BadPolicy(String),
+    /// A world family that cannot be trained on (empty, too long, or worlds
+    /// with different settings).
+    #[error("invalid world family: {0}")]
+    BadFamily(String),
     /// A checkpoint that does not belong to this world and configuration, or is corrupt.
     #[error("invalid checkpoint: {0}")]
     BadCheckpoint(String),

@@ -323,6 +323,16 @@ impl Gaps {
         self.state
     }
 
+    /// The state, in place (a world family's per-world baseline is swapped in here).
+    pub(crate) fn state_mut(&mut self) -> &mut LearnerState {
+        &mut self.state
+    }
+
+    /// Sets the baseline's rate `β` (a world family's per-world baselines).
+    pub(crate) fn set_baseline_rate(&mut self, rate: f64) {
+        self.options.baseline = rate;
+    }
+
     /// Restores the state beyond the table (resume).
     pub fn set_state(&mut self, state: LearnerState) {
         self.state = state;
@@ -527,6 +537,16 @@ impl Dgaps {
         &self.states
     }
 
+    /// The modules' states, in place (a world family's per-world baselines are swapped in here).
+    pub(crate) fn states_mut(&mut self) -> &mut [LearnerState] {
+        &mut self.states
+    }
+
+    /// Sets the baselines' rate `β` (a world family's per-world baselines).
+    pub(crate) fn set_baseline_rate(&mut self, rate: f64) {
+        self.options.baseline = rate;
+    }
+
     /// Restores the modules' states (resume).
     pub fn set_states(&mut self, states: Vec<LearnerState>) {
         assert_eq!(states.len(), self.tables.len(), "one state per module");
@@ -565,9 +585,11 @@ impl Dgaps {
         &mut self.visits
     }
 
-    /// Applies every module's update for the episode just run (without communication).
+    /// Applies every module's update for the episode just run (without
+    /// communication). A robot smaller than the table count (a world family's
+    /// smaller member) updates the first `N` tables; the others sat the episode out.
     pub fn update(&mut self, reward: f64, local_rewards: &[i32]) {
-        let rewards: Vec<f64> = (0..self.tables.len())
+        let rewards: Vec<f64> = (0..local_rewards.len().min(self.tables.len()))
             .map(|m| match self.reward {
                 DgapsReward::Local => local_rewards[m] as f64,
                 DgapsReward::Global => reward,
@@ -577,7 +599,7 @@ impl Dgaps {
     }
 
     fn apply(&mut self, rewards: &[f64]) {
-        for m in 0..self.tables.len() {
+        for m in 0..rewards.len() {
             let step = self.states[m].step(&self.options, self.alpha, rewards[m]);
             self.counts[m].apply_normalized(&mut self.tables[m], step, self.options.normalize, &mut self.visits[m]);
         }
@@ -590,7 +612,7 @@ impl Dgaps {
     pub fn finish_episode(&mut self, world: &World) {
         let Some((reward, local)) = self.pending.take() else { return };
         let w = metropolis(world.positions(), self.motion);
-        let mut r: Vec<f64> = (0..self.tables.len())
+        let mut r: Vec<f64> = (0..local.len().min(self.tables.len()))
             .map(|m| match self.reward {
                 DgapsReward::Local => local[m] as f64,
                 DgapsReward::Global => reward,
@@ -608,7 +630,7 @@ impl Dgaps {
         if self.comm.mix > 0.0 {
             let mu = self.comm.mix;
             let snapshot: Vec<Vec<[f64; NUM_ACTIONS]>> = self.tables.iter().map(|t| t.theta().to_vec()).collect();
-            for m in 0..self.tables.len() {
+            for m in 0..w.len().min(self.tables.len()) {
                 if w[m].is_empty() {
                     continue;
                 }

@@ -9,6 +9,9 @@
 //! - [`Trainer`]: a deterministic, resumable training driver over a
 //!   [`WorldSpec`] and a [`LearnConfig`], with [`Checkpoint`]s and the learned
 //!   [`PolicyFile`], which turns back into a controller for evaluation.
+//! - [`WorldFamily`]: training on a list of worlds (scenarios, robot sizes),
+//!   one drawn per episode (SPEC v2 section 8).
+//! - [`convert_policy`]: a binary policy as a ternary one that acts the same.
 //! - [`extract_rules`]: the deterministic rules of a learned table.
 //!
 //! This crate knows nothing of files or the command line: everything comes
@@ -45,7 +48,9 @@
 
 mod config;
 mod convergence;
+mod convert;
 mod error;
+mod family;
 mod gaps;
 mod policy;
 mod policy_file;
@@ -62,7 +67,11 @@ pub use config::{
 pub use convergence::{
     Convergence, ConvergenceParams, ConvergenceReport, block_means, convergence, is_plateau, plateau_at_end,
 };
+pub use convert::{binary_of_ternary, convert_policy};
 pub use error::LearnError;
+pub use family::{
+    BaselineScope, FamilyCheckpoint, FamilyWorld, MAX_FAMILY, WorldFamily, family_observation, parse_sizes,
+};
 pub use gaps::{Baseline, Comm, Dgaps, DgapsReward, Gaps, GapsOptions, LearnerState, Normalize, REFERENCE_VISITS};
 pub use policy::{BoltzmannTable, Mask, softmax};
 pub use policy_file::{
@@ -70,5 +79,5 @@ pub use policy_file::{
 };
 pub use qlearn::{Exploration, QLearning, QParams};
 pub use rules::{ExtractedRule, extract_rules, rules_to_table};
-pub use summary::{Aggregate, SeedRun, TrainSummary, final_mean_reward, mean_std, verdict_name};
+pub use summary::{Aggregate, FamilyEntry, SeedRun, TrainSummary, final_mean_reward, mean_std, verdict_name};
 pub use trainer::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, Checkpoint, Progress, StageReport, Trainer};

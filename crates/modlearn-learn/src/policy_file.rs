@@ -140,7 +140,8 @@ impl PolicyFile {
 
     /// A controller that acts by this policy in `world`. Fails if the file is
     /// invalid, if the world's observation mode is not the policy's, or if a
-    /// per-module policy has a different number of tables than the world has modules.
+    /// per-module policy has fewer tables than the world has modules (a
+    /// smaller robot uses the first `N` tables, as in a world family's training).
     pub fn controller(&self, world: &World, mode: EvalMode) -> Result<PolicyController, LearnError> {
         self.validate()?;
         let wmode = world.config().observation;
@@ -153,9 +154,9 @@ impl PolicyFile {
                 wmode.size()
             )));
         }
-        if self.per_module() && world.len() != self.tables.len() {
+        if self.per_module() && world.len() > self.tables.len() {
             return Err(bad(format!(
-                "the policy has one table for each of {} modules but the world has {} modules",
+                "the policy has one table for each of {} modules but the world has {} modules (a per-module policy runs robots of at most its size)",
                 self.tables.len(),
                 world.len()
             )));

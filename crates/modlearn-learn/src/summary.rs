@@ -4,6 +4,7 @@
 
 use crate::config::{LearnConfig, WorldSpec};
 use crate::convergence::Convergence;
+use crate::family::WorldFamily;
 use crate::policy_file::PolicyFile;
 use crate::trainer::{StageReport, Trainer};
 use modlearn_sim::percent_of_t;
@@ -136,6 +137,19 @@ pub struct TrainSummary {
     pub runs: Vec<SeedRun>,
     /// Over all seeds.
     pub aggregate: Aggregate,
+    /// The worlds of a family run, in the family's order (absent for one
+    /// world; `modules` is then the largest robot's size).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub family: Option<Vec<FamilyEntry>>,
+}
+
+/// One world of a family, as `summary.json` lists it.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct FamilyEntry {
+    /// The scenario's name (`None`: flat ground).
+    pub scenario: Option<String>,
+    /// The robot's size.
+    pub modules: usize,
 }
 
 fn finite(x: f64) -> Option<f64> {
@@ -167,6 +181,15 @@ impl TrainSummary {
                 episodes_to_convergence_mean: finite(cm),
                 episodes_to_convergence_std: finite(cs),
             },
+            family: None,
         }
+    }
+
+    /// The same summary listing the worlds of `family` (if the run had one).
+    pub fn with_family(mut self, family: Option<&WorldFamily>) -> TrainSummary {
+        self.family = family.map(|f| {
+            f.worlds().iter().map(|w| FamilyEntry { scenario: w.scenario.clone(), modules: w.spec.modules() }).collect()
+        });
+        self
     }
 }

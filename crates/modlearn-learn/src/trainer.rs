@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::{Algo, LearnConfig, WorldSpec};
 use crate::convergence::{Convergence, ConvergenceParams, ConvergenceReport, block_means, convergence, plateau_at_end};
 use crate::error::LearnError;
+use crate::family::{BaselineScope, FamilyCheckpoint, FamilyWorlds, WorldFamily};
 use crate::gaps::{Baseline, Dgaps, Gaps, LearnerState};
 use crate::policy::BoltzmannTable;
 use crate::policy_file::{POLICY_FORMAT, POLICY_VERSION, PolicyFile, PolicyTable, TableKind};
@@ -85,6 +86,8 @@ pub struct Trainer {
     rewards: Vec<f64>,
     actions: u64,
     igaps: Option<Igaps>,
+    /// The other worlds of a family (`None` for one world).
+    family: Option<FamilyWorlds>,
 }
 
 /// Everything a [`Trainer`] needs to continue: parameters, RNG state,
@@ -125,6 +128,10 @@ pub struct Checkpoint {
     /// checkpoints written before the state existed: a fresh state).
     #[serde(default)]
     pub learner_states: Vec<[u64; 3]>,
+    /// The world family of a run on more than one world (absent otherwise;
+    /// `spec` is then its largest robot's world).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub family: Option<FamilyCheckpoint>,
 }
 
 fn state_bits(s: &LearnerState) -> [u64; 3] {
@@ -188,10 +195,66 @@ impl Trainer {
             rewards: Vec::new(),
             actions: 0,
             igaps,
+            family: None,
         })
     }
 
-    /// The world spec.
+    /// A fresh run on a family of worlds (SPEC v2 section 8): before each
+    /// episode its world is drawn uniformly from `family` with the run's
+    /// generator. A family of one world is [`Trainer::new`] on that world (no
+    /// draw). DGAPS and Q-learning keep one table per module of the largest
+    /// robot, and a smaller world uses the first `N` tables. IGAPS grows the
+    /// robot itself, so its family must have one robot size (scenarios only):
+    /// each stage then trains on every scenario at the stage's size.
+    pub fn new_family(family: &WorldFamily, config: &LearnConfig, seed: u64) -> Result<Trainer, LearnError> {
+        if family.len() == 1 {
+            return Trainer::new(&family.worlds()[0].spec, config, seed);
+        }
+        let home = family.largest();
+        if config.algo == Algo::Igaps {
+            let sizes = family.sizes();
+            if sizes.len() > 1 {
+                return Err(LearnError::BadFamily(format!(
+                    "IGAPS grows the robot through its own size schedule, so its family cannot list robot sizes \
+                     ({sizes:?}); give one size (a family of scenarios), or use gaps"
+                )));
+            }
+            for &m in &config.schedule_for(sizes[0]) {
+                family.build_all(Some(m))?;
+            }
+        }
+        let mut t = Trainer::new(&family.worlds()[home].spec, config, seed)?;
+        t.install_family(family)?;
+        Ok(t)
+    }
+
+    /// Builds the family's worlds into this trainer (of the current IGAPS
+    /// stage's size) and, with `baseline_scope = world`, its per-world baselines.
+    fn install_family(&mut self, family: &WorldFamily) -> Result<(), LearnError> {
+        let stage = self.igaps.as_ref().map(|_| self.world.len());
+        let mut f = FamilyWorlds::new(family.clone(), family.largest(), &mut self.world, stage)?;
+        let tables = states_mut(&mut self.learner).len();
+        if self.config.baseline_scope == BaselineScope::World && self.config.baseline > 0.0 && tables > 0 {
+            f = f.with_world_baselines(tables);
+            // A world is drawn once in `len` episodes: its baseline forgets at
+            // `len` times the rate, as fast per episode of the run as one baseline would.
+            let rate = (self.config.baseline * family.len() as f64).min(1.0);
+            match &mut self.learner {
+                Learner::Gaps(l) => l.set_baseline_rate(rate),
+                Learner::Dgaps(l) => l.set_baseline_rate(rate),
+                Learner::Q(_) => {}
+            }
+        }
+        self.family = Some(f);
+        Ok(())
+    }
+
+    /// The world family, if the run trains on more than one world.
+    pub fn family(&self) -> Option<&WorldFamily> {
+        self.family.as_ref().map(|f| f.family())
+    }
+
+    /// The world spec (of a family: its largest robot's world).
     pub fn spec(&self) -> &WorldSpec {
         &self.spec
     }
@@ -211,7 +274,8 @@ impl Trainer {
         self.params
     }
 
-    /// The world of the current episode (for IGAPS, of the current stage).
+    /// The world of the current episode (for IGAPS, of the current stage; of
+    /// a family, the last one drawn).
     pub fn world(&self) -> &World {
         &self.world
     }
@@ -260,6 +324,10 @@ impl Trainer {
     }
 
     fn episode(&mut self) -> Progress {
+        if let Some(f) = &mut self.family {
+            f.draw(&mut self.world, &mut self.rng);
+            f.load_baselines(states_mut(&mut self.learner));
+        }
         let summary = match &mut self.learner {
             Learner::Gaps(l) => self.world.run_episode(l, &mut self.rng, &mut ()),
             Learner::Dgaps(l) => {
@@ -269,6 +337,9 @@ impl Trainer {
             }
             Learner::Q(l) => self.world.run_episode(l, &mut self.rng, &mut ()),
         };
+        if let Some(f) = &mut self.family {
+            f.store_baselines(states_mut(&mut self.learner));
+        }
         let modules = self.world.len();
         self.actions += modules as u64 * summary.turns as u64;
         self.rewards.push(summary.reward);
@@ -316,6 +387,9 @@ impl Trainer {
             g.block_means.clear();
             // The world was built once in `new`, so this cannot fail.
             self.world = self.spec.build(Some(modules)).expect("stage world");
+            if let Some(f) = &mut self.family {
+                f.rebuild(&mut self.world, Some(modules)).expect("stage worlds");
+            }
             if let Learner::Gaps(l) = &mut self.learner {
                 l.next_stage();
             }
@@ -381,7 +455,10 @@ impl Trainer {
             tau: self.current_tau(),
             mask: self.config.mask,
             kind,
-            modules: self.world.len(),
+            modules: match (&self.family, &self.igaps) {
+                (Some(f), None) => f.family().max_modules(),
+                _ => self.world.len(),
+            },
             tables,
             trained_in: Some(crate::policy_file::TrainedIn {
                 motion: self.spec.config.motion,
@@ -439,6 +516,11 @@ impl Trainer {
             stages: self.stages().to_vec(),
             finished: self.is_finished(),
             learner_states: self.learner_states(),
+            family: self.family.as_ref().map(|f| FamilyCheckpoint {
+                worlds: f.family().clone(),
+                current: f.current(),
+                baselines: f.baseline_bits(),
+            }),
         }
     }
 
@@ -456,6 +538,9 @@ impl Trainer {
         }
         if &c.spec != spec {
             return Err(bad("it was made for another world"));
+        }
+        if c.family.is_some() {
+            return Err(bad("it was made for a family of worlds (resume it with its family)"));
         }
         if !same_config(config, &c.config) {
             return Err(bad("it was made with another learning configuration"));
@@ -544,16 +629,57 @@ impl Trainer {
         Ok(t)
     }
 
-    /// Continues a run from a checkpoint with the spec and config stored in it.
+    /// Continues a run on a family from `checkpoint`, as [`Trainer::resume`]
+    /// does for one world; the family must be the checkpoint's.
+    pub fn resume_family(
+        family: &WorldFamily,
+        config: &LearnConfig,
+        checkpoint: Checkpoint,
+    ) -> Result<Trainer, LearnError> {
+        if family.len() == 1 {
+            return Trainer::resume(&family.worlds()[0].spec, config, checkpoint);
+        }
+        let mut c = checkpoint;
+        let Some(state) = c.family.take() else {
+            return Err(bad("it was made for one world, not a family"));
+        };
+        if &state.worlds != family {
+            return Err(bad("it was made for another family of worlds"));
+        }
+        if state.current >= family.len() {
+            return Err(bad(format!("its current world {} is not in a family of {}", state.current, family.len())));
+        }
+        let mut t = Trainer::resume(&family.worlds()[family.largest()].spec, config, c)?;
+        t.install_family(family)?;
+        let f = t.family.as_mut().expect("installed");
+        f.set_baseline_bits(&state.baselines)?;
+        f.enter(state.current, &mut t.world);
+        Ok(t)
+    }
+
+    /// Continues a run from a checkpoint with the spec (or family) and config stored in it.
     pub fn from_checkpoint(checkpoint: Checkpoint) -> Result<Trainer, LearnError> {
-        let spec = checkpoint.spec.clone();
         let config = checkpoint.config.clone();
+        if let Some(f) = &checkpoint.family {
+            let family = f.worlds.clone();
+            return Trainer::resume_family(&family, &config, checkpoint);
+        }
+        let spec = checkpoint.spec.clone();
         Trainer::resume(&spec, &config, checkpoint)
     }
 
     /// The observation mode of the learned tables.
     pub fn observation_mode(&self) -> ObservationMode {
         self.spec.config.observation
+    }
+}
+
+/// The learner's states beyond its tables (one per table; none for Q-learning).
+fn states_mut(learner: &mut Learner) -> &mut [LearnerState] {
+    match learner {
+        Learner::Gaps(l) => std::slice::from_mut(l.state_mut()),
+        Learner::Dgaps(l) => l.states_mut(),
+        Learner::Q(_) => &mut [],
     }
 }
 

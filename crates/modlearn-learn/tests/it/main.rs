@@ -2,6 +2,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod equivalence;
+mod family;
 mod gaps_update;
 mod ingredients;
 mod masked_gradient;
