@@ -23,7 +23,8 @@
 //! let options = CourseOptions { kind: CourseKind::Steps, ..CourseOptions::default() };
 //! let course = generate_course(&options, 7)?;
 //! assert_eq!(course, generate_course(&options, 7)?, "deterministic per seed");
-//! let sc = Scenario::parse("steps-7.txt", &course.to_scenario()).expect("a valid scenario");
+//! let mut sc = Scenario::parse("steps-7.txt", &course.to_scenario()).expect("a valid scenario");
+//! sc.obstacles.sort_by_key(|p| (p.x, p.y));
 //! assert_eq!(sc.obstacles, course.obstacles);
 //! # Ok::<(), modlearn_sim::CourseError>(())
 //! ```

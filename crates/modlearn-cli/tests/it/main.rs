@@ -1,6 +1,7 @@
 //! End-to-end tests of the `modlearn` binary.
 
 mod errors;
+mod family;
 mod train;
 
 use std::path::{Path, PathBuf};

@@ -11,9 +11,11 @@
 //! - `determinism` and `trace`: same seed, same bytes; the SPEC section 11
 //!   format, byte for byte, and traces that replay on the reference model;
 //! - `scenario`: scenario parsing and its errors (file:line:column: reason);
+//! - `course`: generated obstacle courses, valid and deterministic per seed;
 //! - `turn_start`: decision timing `turn-start` (SPEC v2 section 6) against
 //!   the reference model, and `Stepper::step_turn` against the episode loop.
 
+mod course;
 mod determinism;
 mod differential;
 mod legality;
