@@ -111,7 +111,7 @@ pub fn print(rows: &[Row], config: &WorldConfig, controller: &str, seed: u64, ep
             percent_of_t(m, turns)
         );
     }
-    let label = format!("mean of {} worlds", rows.len());
+    let label = format!("mean of {} world{}", rows.len(), if rows.len() == 1 { "" } else { "s" });
     println!(
         "{label:<width$}  {:>7}  {:>16}  {:>6.1}%",
         "",

@@ -4,7 +4,7 @@
 //! The summary is built by `modlearn_learn::TrainSummary`, as the CLI builds
 //! `summary.json`; tests/test_cli_equality.py checks that both agree.
 
-use crate::setup::{Resolved, WorldOpts};
+use crate::setup::{Family, WorldOpts};
 use modlearn_learn::{
     Algo, EvalMode, Exploration, LearnConfig, LearnOverrides, Mask, Normalize, PolicyFile, Preset, SeedRun,
     TrainSummary, Trainer, mean_std,
@@ -40,6 +40,7 @@ pub struct LearnOpts {
     pub normalize: Option<String>,
     pub share_reward: Option<u32>,
     pub share_params: Option<f64>,
+    pub baseline_scope: Option<String>,
 }
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
@@ -72,6 +73,7 @@ impl LearnOpts {
             normalize: parse::<Normalize>(&self.normalize)?,
             share_reward: self.share_reward,
             share_params: self.share_params,
+            baseline_scope: parse(&self.baseline_scope)?,
             epsilon: self.epsilon,
             gamma: self.gamma,
             q_alpha: self.q_alpha,
@@ -94,13 +96,17 @@ impl LearnOpts {
 /// One seed, in blocks of `W` episodes as the CLI (so that a stop request is
 /// seen at a block boundary); the results do not depend on the blocking.
 fn run_seed(
-    resolved: &Resolved,
+    world: &Family,
     learn: &LearnConfig,
     episodes: u64,
     seed: u64,
     stop: &AtomicBool,
 ) -> Result<Option<SeedRun>, String> {
-    let mut trainer = Trainer::new(&resolved.spec, learn, seed).map_err(|e| e.to_string())?;
+    let trainer = match &world.family {
+        Some(f) => Trainer::new_family(f, learn, seed),
+        None => Trainer::new(&world.home.spec, learn, seed),
+    };
+    let mut trainer = trainer.map_err(|e| e.to_string())?;
     let block = learn.convergence.block.max(1) as u64;
     let actions_before = trainer.actions();
     let mut compute = 0.0;
@@ -118,8 +124,9 @@ fn run_seed(
     Ok(Some(SeedRun::of(&trainer, compute, speed)))
 }
 
-fn summary_json(resolved: &Resolved, learn: &LearnConfig, episodes: u64, runs: &[SeedRun]) -> serde_json::Value {
-    serde_json::to_value(TrainSummary::new(&resolved.spec, learn, episodes, runs)).expect("a summary is plain data")
+fn summary_json(world: &Family, learn: &LearnConfig, episodes: u64, runs: &[SeedRun]) -> serde_json::Value {
+    let summary = TrainSummary::new(&world.home.spec, learn, episodes, runs).with_family(world.family.as_ref());
+    serde_json::to_value(summary).expect("a summary is plain data")
 }
 
 /// Runs `work` with the GIL released on a helper thread while this thread
@@ -156,11 +163,14 @@ fn detached<T: Send>(py: Python<'_>, stop: &AtomicBool, work: impl FnOnce() -> T
 }
 
 /// Trains as `modlearn train` does and returns summary.json's text, plus each
-/// seed's reward history and policy (JSON) when asked.
+/// seed's reward history and policy (JSON) when asked. `scenarios` and
+/// `sizes` make a world family (none: the one world of `world`).
 #[allow(clippy::too_many_arguments)]
 pub fn train(
     py: Python<'_>,
     world: WorldOpts,
+    scenarios: Vec<(String, String)>,
+    sizes: Option<Vec<usize>>,
     learn: LearnOpts,
     episodes: u64,
     seeds: Vec<u64>,
@@ -174,9 +184,14 @@ pub fn train(
     if seeds.is_empty() {
         return Err(PyValueError::new_err("no seeds"));
     }
-    let resolved = world.resolve()?;
-    resolved.spec.build(None).map_err(value_error)?;
-    let learn = learn.resolve(resolved.shape.len(), resolved.config.turns)?;
+    let scenarios = if scenarios.is_empty() { world.scenario.iter().cloned().collect() } else { scenarios };
+    let resolved = world.resolve_family(&scenarios, sizes.as_deref())?;
+    resolved.home.spec.build(None).map_err(value_error)?;
+    let learn = learn.resolve(resolved.home.shape.len(), resolved.home.config.turns)?;
+    if let Some(f) = &resolved.family {
+        // Builds every world, and refuses what a family cannot do (IGAPS over sizes).
+        Trainer::new_family(f, &learn, 0).map_err(value_error)?;
+    }
     let stop = AtomicBool::new(false);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(value_error)?;
     let outcomes = detached(py, &stop, || {

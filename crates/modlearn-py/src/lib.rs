@@ -24,8 +24,9 @@ use setup::WorldOpts;
     algo=None, alpha=None, tau=None, mask=None, epsilon=None, gamma=None, q_alpha=None, exploration=None,
     schedule=None, stage_budget=None, block=None,
     preset=None, baseline=None, alpha_decay=None, tau_start=None, tau_episodes=None, normalize=None,
-    share_reward=None, share_params=None,
-    modules=None, turns=None, motion=None, order=None, observation=None, ground=None, timing=None, scenario=None))]
+    share_reward=None, share_params=None, baseline_scope=None,
+    modules=None, turns=None, motion=None, order=None, observation=None, ground=None, timing=None, scenario=None,
+    scenarios=None, sizes=None, sizes_text=None))]
 #[allow(clippy::too_many_arguments)]
 fn train(
     py: Python<'_>,
@@ -53,6 +54,7 @@ fn train(
     normalize: Option<String>,
     share_reward: Option<u32>,
     share_params: Option<f64>,
+    baseline_scope: Option<String>,
     modules: Option<usize>,
     turns: Option<u32>,
     motion: Option<String>,
@@ -61,8 +63,19 @@ fn train(
     ground: Option<String>,
     timing: Option<String>,
     scenario: Option<(String, String)>,
+    scenarios: Option<Vec<(String, String)>>,
+    sizes: Option<Vec<usize>>,
+    sizes_text: Option<String>,
 ) -> PyResult<String> {
     let world = WorldOpts { modules, turns, motion, order, observation, ground, timing, scenario };
+    let sizes = match (sizes, sizes_text) {
+        (Some(s), _) => {
+            let text = s.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(",");
+            Some(modlearn_learn::parse_sizes(&text).map_err(pyo3::exceptions::PyValueError::new_err)?)
+        }
+        (None, Some(t)) => Some(modlearn_learn::parse_sizes(&t).map_err(pyo3::exceptions::PyValueError::new_err)?),
+        (None, None) => None,
+    };
     let learn = LearnOpts {
         algo,
         alpha,
@@ -83,8 +96,20 @@ fn train(
         normalize,
         share_reward,
         share_params,
+        baseline_scope,
     };
-    learn::train(py, world, learn, episodes, seeds, threads, with_rewards, with_policy)
+    learn::train(
+        py,
+        world,
+        scenarios.unwrap_or_default(),
+        sizes,
+        learn,
+        episodes,
+        seeds,
+        threads,
+        with_rewards,
+        with_policy,
+    )
 }
 
 /// `modlearn.run`'s core: returns `(json, trace)`.

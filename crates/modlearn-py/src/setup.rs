@@ -4,7 +4,7 @@
 //! (the CLI is a binary crate) and tested for equality against the CLI binary
 //! (tests/test_cli_equality.py).
 
-use modlearn_learn::{ShapeSpec, WorldSpec};
+use modlearn_learn::{FamilyWorld, ShapeSpec, WorldFamily, WorldSpec, family_observation};
 use modlearn_sim::{
     DEFAULT_TURNS, DecisionTiming, GroundMode, ModuleOrder, MotionModel, ObservationMode, Pos, Scenario, World,
     WorldConfig, default_shape,
@@ -50,18 +50,74 @@ where
     value.as_deref().map(|s| s.parse::<T>().map_err(|e| PyValueError::new_err(e.to_string()))).transpose()
 }
 
+fn parse_scenario(name: &str, text: &str) -> PyResult<Scenario> {
+    Scenario::parse(name, text).map_err(|e| PyValueError::new_err(format!("scenario: {e}")))
+}
+
+/// A training family, resolved as the CLI's `WorldArgs::resolve_family`
+/// (crates/modlearn-cli/src/family.rs): every scenario × every size,
+/// scenario-major, the observation encoding the family's.
+pub struct Family {
+    /// The largest robot's world (the learner's spec).
+    pub home: Resolved,
+    /// The family, if it has more than one world.
+    pub family: Option<WorldFamily>,
+}
+
 impl WorldOpts {
+    /// The family of these settings with `scenarios` (`(name, text)`, none
+    /// for flat ground) and robot `sizes` (none: each scenario's robot).
+    pub fn resolve_family(&self, scenarios: &[(String, String)], sizes: Option<&[usize]>) -> PyResult<Family> {
+        let parsed: Vec<(String, Scenario)> =
+            scenarios.iter().map(|(n, t)| Ok((n.clone(), parse_scenario(n, t)?))).collect::<PyResult<_>>()?;
+        let named: Vec<(&str, &Scenario)> = parsed.iter().map(|(n, s)| (n.as_str(), s)).collect();
+        let given = parse::<ObservationMode>(&self.observation)?;
+        let observation = family_observation(given, &named).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let sizes: Vec<Option<usize>> = match sizes {
+            Some(s) => s.iter().copied().map(Some).collect(),
+            None => vec![self.modules],
+        };
+        let worlds: Vec<Option<&(String, Scenario)>> =
+            if parsed.is_empty() { vec![None] } else { parsed.iter().map(Some).collect() };
+        let mut members = Vec::new();
+        for sc in &worlds {
+            for &n in &sizes {
+                let opts = WorldOpts { modules: n, ..self.clone() };
+                let r = opts.resolve_parsed(sc.map(|s| &s.1), Some(observation), sc.is_some())?;
+                members.push((sc.map(|s| s.0.clone()), r));
+            }
+        }
+        if members.len() == 1 {
+            let (_, home) = members.pop().expect("one");
+            return Ok(Family { home, family: None });
+        }
+        let family = WorldFamily::new(
+            members.iter().map(|(name, r)| FamilyWorld { scenario: name.clone(), spec: r.spec.clone() }).collect(),
+        )
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let home = members.swap_remove(family.largest()).1;
+        Ok(Family { home, family: Some(family) })
+    }
+
     pub fn resolve(&self) -> PyResult<Resolved> {
         let scenario = match &self.scenario {
-            Some((name, text)) => {
-                Some(Scenario::parse(name, text).map_err(|e| PyValueError::new_err(format!("scenario: {e}")))?)
-            }
+            Some((name, text)) => Some(parse_scenario(name, text)?),
             None => None,
         };
-        let sc = scenario.as_ref();
+        self.resolve_parsed(scenario.as_ref(), parse::<ObservationMode>(&self.observation)?, self.scenario.is_some())
+    }
+
+    /// The world of scenario `sc` (already parsed) with these settings and
+    /// the given observation mode; `from_scenario` says whether a scenario was given.
+    fn resolve_parsed(
+        &self,
+        sc: Option<&Scenario>,
+        observation: Option<ObservationMode>,
+        from_scenario: bool,
+    ) -> PyResult<Resolved> {
         let motion: MotionModel = parse(&self.motion)?.or(sc.and_then(|s| s.motion)).unwrap_or_default();
         let obstacles = sc.map(|s| s.obstacles.clone()).unwrap_or_default();
-        let observation = parse::<ObservationMode>(&self.observation)?
+        let observation = observation
             .or(sc.and_then(|s| s.observation))
             .unwrap_or(ObservationMode::default_for(!obstacles.is_empty()));
         let config = WorldConfig {
@@ -91,7 +147,7 @@ impl WorldOpts {
             (None, None) => default_shape(9, Pos::new(0, 0)),
         };
         // As `TrainArgs::resolve`: a default shape stays a default shape in the spec.
-        let is_default_shape = self.scenario.is_none() || self.modules.is_some();
+        let is_default_shape = !from_scenario || self.modules.is_some();
         let spec = WorldSpec {
             config,
             obstacles: obstacles.clone(),

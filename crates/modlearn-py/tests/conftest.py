@@ -10,6 +10,7 @@ import pytest
 HERE = pathlib.Path(__file__).resolve().parent
 REPO = HERE.parents[2]
 OBSTACLES = HERE / "data" / "obstacles.txt"
+FAMILY = HERE / "data" / "family"
 
 
 def _find_cli():

@@ -7,7 +7,7 @@ import pytest
 import modlearn
 from modlearn.env import aec_env
 
-from conftest import OBSTACLES
+from conftest import FAMILY, OBSTACLES
 
 WORLDS = [
     pytest.param([], {}, id="default"),
@@ -103,6 +103,23 @@ TRAINS = [
         {"scenario": str(OBSTACLES), "episodes": 300, "motion": "sliding"},
         id="scenario",
     ),
+    pytest.param(
+        ["--scenario", FAMILY, "--modules", "3..4", "--turns", "20", "--episodes", "300", "--preset", "best"],
+        {"scenario": str(FAMILY), "modules": "3..4", "turns": 20, "episodes": 300, "preset": "best"},
+        id="family-folder-range",
+    ),
+    pytest.param(
+        ["--scenario", FAMILY / "a-steps.txt", "--scenario", OBSTACLES, "--modules", "4,6", "--algo", "dgaps",
+         "--preset", "best", "--turns", "20", "--episodes", "200"],
+        {"scenario": [str(FAMILY / "a-steps.txt"), str(OBSTACLES)], "modules": [4, 6], "algo": "dgaps",
+         "preset": "best", "turns": 20, "episodes": 200},
+        id="family-list-dgaps",
+    ),
+    pytest.param(
+        ["--modules", "3,5", "--episodes", "300", "--preset", "best", "--baseline-scope", "run"],
+        {"modules": "3,5", "episodes": 300, "preset": "best", "baseline_scope": "run"},
+        id="family-sizes-run-baseline",
+    ),
 ]
 
 
@@ -143,3 +160,17 @@ def test_train_policy_runs_back(tmp_path):
     path.write_text(json.dumps(run["policy"]))
     out = modlearn.run(f"greedy:{path}", modules=4, episodes=5)
     assert len(out["rewards"]) == 5
+
+
+def test_a_family_summary_lists_its_worlds():
+    s = modlearn.train(scenario=str(FAMILY), modules=[3, 4], turns=20, episodes=100, seed=2)
+    assert [(w["scenario"].rsplit("/", 1)[-1], w["modules"]) for w in s["family"]] == [
+        ("a-steps.txt", 3), ("a-steps.txt", 4), ("b-flat.txt", 3), ("b-flat.txt", 4),
+    ]
+    assert s["modules"] == 4
+    # One int size and one file are one world: no family.
+    assert "family" not in modlearn.train(scenario=str(FAMILY / "b-flat.txt"), modules=4, episodes=50)
+    with pytest.raises(ValueError, match="IGAPS"):
+        modlearn.train("igaps", modules="3..4", episodes=10)
+    with pytest.raises(ValueError, match="empty range"):
+        modlearn.train(modules="5..3", episodes=10)

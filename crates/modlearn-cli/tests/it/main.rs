@@ -98,7 +98,7 @@ fn bench_json_rows() {
 
 #[test]
 fn help_explains_flags_and_defaults() {
-    for cmd in ["run", "bench", "train", "eval", "rules", "merge"] {
+    for cmd in ["run", "bench", "train", "eval", "rules", "merge", "course", "policy"] {
         let out = ok(&[cmd, "--help"]);
         assert!(out.contains("Usage"), "{cmd}");
     }

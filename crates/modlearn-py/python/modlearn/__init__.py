@@ -66,8 +66,15 @@ def train(
     ``epsilon``, ``gamma``, ``q_alpha``, ``exploration``, ``schedule``,
     ``stage_budget``, ``block``, and the ``best`` preset's ``preset``,
     ``baseline``, ``alpha_decay``, ``tau_start``, ``tau_episodes``,
-    ``normalize``, ``share_reward``, ``share_params``; see docs/learning.md). The GIL is released while training; Ctrl-C
+    ``normalize``, ``share_reward``, ``share_params``, ``baseline_scope``; see docs/learning.md). The GIL is released while training; Ctrl-C
     stops at the next block of episodes and raises KeyboardInterrupt.
+
+    A world family (``modlearn train --scenario A --scenario B --modules
+    4..25``, docs/generalisation.md): ``scenario`` may be a list of paths or
+    map texts, or a folder (its ``*.txt`` files sorted by name); ``modules``
+    a range or list as text (``"4..25"``, ``"4,9,16"``) or a list of ints.
+    The family is every scenario × every size; each episode's world is drawn
+    from it with the run's generator.
 
     ``with_rewards`` adds each seed's per-episode rewards to its entry of
     ``runs`` (``"rewards"``), ``with_policy`` its learned policy file
@@ -78,7 +85,10 @@ def train(
     if seed is not None and seeds is not None:
         raise ValueError("give seed or seeds, not both")
     seed_list = [_config.as_uint("seed", seed)] if seed is not None else (_config.parse_seeds(seeds) if seeds is not None else [1])
+    config = dict(config)
+    family = _config.family_of(config)
     kwargs = _config.typed(dict(config, algo=_config.as_str("algo", algo)))
+    kwargs.update(family)
     text = _train(
         episodes=_config.as_uint("episodes", episodes),
         seeds=seed_list,

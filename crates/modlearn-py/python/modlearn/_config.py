@@ -36,9 +36,13 @@ LEARN_KEYS = (
     "normalize",
     "share_reward",
     "share_params",
+    "baseline_scope",
 )
 
-_STR_KEYS = {"motion", "order", "observation", "ground", "timing", "algo", "mask", "exploration", "preset", "normalize"}
+_STR_KEYS = {
+    "motion", "order", "observation", "ground", "timing", "algo", "mask", "exploration", "preset", "normalize",
+    "baseline_scope",
+}
 _UINT_KEYS = {
     "modules", "turns", "stage_budget", "block", "episodes", "threads", "seed",
     "alpha_decay", "tau_episodes", "share_reward",
@@ -104,6 +108,55 @@ def scenario_source(value: Any) -> Tuple[str, str]:
         except OSError as e:
             raise ValueError(f"cannot read scenario {path}: {e}") from None
     raise TypeError(f"scenario must be a path or the map's text, not {type(value).__name__}")
+
+
+def _is_folder(value: Any) -> bool:
+    if isinstance(value, str) and "\n" in value:
+        return False
+    return isinstance(value, (str, os.PathLike)) and os.path.isdir(os.fspath(value))
+
+
+def scenario_sources(value: Any) -> List[Tuple[str, str]]:
+    """Every scenario of a world family: a list of paths or map texts, any
+    folder standing for its ``*.txt`` files sorted by name (as the CLI's
+    ``--scenario DIR``)."""
+    items = list(value) if isinstance(value, (list, tuple)) else [value]
+    if not items:
+        raise ValueError("scenario is an empty list (leave it out for flat ground)")
+    out: List[Tuple[str, str]] = []
+    for v in items:
+        if _is_folder(v):
+            d = os.fspath(v)
+            names = sorted(
+                n for n in os.listdir(d)
+                if n.endswith(".txt") and not n.startswith(".") and os.path.isfile(os.path.join(d, n))
+            )
+            if not names:
+                raise ValueError(f"the folder {d} holds no scenario (*.txt) file")
+            out.extend(scenario_source(os.path.join(d, n)) for n in names)
+        else:
+            out.append(scenario_source(v))
+    return out
+
+
+def family_of(config: Dict[str, Any]) -> Dict[str, Any]:
+    """Takes a world family's keys out of ``config``: ``scenario`` as a list or
+    a folder (-> ``scenarios``), ``modules`` as ``"4..25"`` / ``"4,9"``
+    (-> ``sizes_text``) or a list (-> ``sizes``). One scenario file and one
+    ``int`` size stay in ``config``: they are one world."""
+    fam: Dict[str, Any] = {}
+    sc = config.get("scenario")
+    if sc is not None and (isinstance(sc, (list, tuple)) or _is_folder(sc)):
+        fam["scenarios"] = scenario_sources(config.pop("scenario"))
+    m = config.get("modules")
+    if isinstance(m, str):
+        fam["sizes_text"] = config.pop("modules")
+    elif isinstance(m, (list, tuple)):
+        sizes = uint_list("modules", config.pop("modules"))
+        if not sizes:
+            raise ValueError("modules is an empty list")
+        fam["sizes"] = sizes
+    return fam
 
 
 def typed(config: Dict[str, Any]) -> Dict[str, Any]:

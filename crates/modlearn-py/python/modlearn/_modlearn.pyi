@@ -153,6 +153,7 @@ def train(
     normalize: Optional[str] = None,
     share_reward: Optional[int] = None,
     share_params: Optional[float] = None,
+    baseline_scope: Optional[str] = None,
     modules: Optional[int] = None,
     turns: Optional[int] = None,
     motion: Optional[str] = None,
@@ -161,8 +162,12 @@ def train(
     ground: Optional[str] = None,
     timing: Optional[str] = None,
     scenario: Optional[_Scenario] = None,
+    scenarios: Optional[List[_Scenario]] = None,
+    sizes: Optional[List[int]] = None,
+    sizes_text: Optional[str] = None,
 ) -> str:
-    """summary.json's text."""
+    """summary.json's text; ``scenarios`` and ``sizes`` / ``sizes_text``
+    (``"4..25"``) make a world family."""
 
 def run(
     *,
