@@ -10,7 +10,7 @@
 use crate::setup::{Resolved, Sizes, WorldArgs, read_scenario};
 use anyhow::{Context, Result};
 use modlearn_learn::{
-    Checkpoint, FamilyWorld, LearnConfig, ShapeSpec, Trainer, WorldFamily, WorldSpec, family_observation,
+    Checkpoint, FamilyWorld, LearnConfig, PolicyFile, ShapeSpec, Trainer, WorldFamily, WorldSpec, family_observation,
 };
 use modlearn_sim::{Pos, Scenario};
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
@@ -130,11 +130,18 @@ pub fn world_family(members: &[Member]) -> Result<WorldFamily> {
     Ok(WorldFamily::new(worlds)?)
 }
 
-/// A fresh trainer for one world or a family.
-pub fn new_trainer(spec: &WorldSpec, family: Option<&WorldFamily>, learn: &LearnConfig, seed: u64) -> Result<Trainer> {
+/// A fresh trainer for one world or a family; `start` is the policy of
+/// `init = policy:FILE` (warm start), if any.
+pub fn new_trainer(
+    spec: &WorldSpec,
+    family: Option<&WorldFamily>,
+    learn: &LearnConfig,
+    seed: u64,
+    start: Option<&PolicyFile>,
+) -> Result<Trainer> {
     Ok(match family {
-        Some(f) => Trainer::new_family(f, learn, seed)?,
-        None => Trainer::new(spec, learn, seed)?,
+        Some(f) => Trainer::new_family_from_policy(f, learn, seed, start)?,
+        None => Trainer::new_from_policy(spec, learn, seed, start)?,
     })
 }
 

@@ -1,7 +1,8 @@
 //! `modlearn run`: episodes of a controller, and their reward.
 
+use crate::limits;
 use crate::output::{mean_std, write_atomic};
-use crate::policy::{CONTROLLERS, controller};
+use crate::policy::{CONTROLLERS, controller, rules_world_defaults};
 use crate::setup::Resolved;
 use crate::setup::WorldArgs;
 use anyhow::{Context, Result};
@@ -23,8 +24,9 @@ pub struct RunArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Controller: random (uniform over the 9 actions), hand-fast (fastest
-    /// hand-designed gait), hand-shape (shape-keeping gait), policy:FILE (a
-    /// learned policy, sampled), greedy:FILE (a learned policy, argmax)
+    /// hand-designed gait), hand-shape (shape-keeping gait), rules:FILE (a
+    /// rule file, docs/rules.md), policy:FILE (a learned policy, sampled),
+    /// greedy:FILE (a learned policy, argmax)
     #[arg(long, default_value = "random")]
     pub controller: String,
     /// Write the first episode's trace (SPEC section 11, JSON Lines) to FILE
@@ -37,9 +39,12 @@ pub struct RunArgs {
 
 pub fn main(args: RunArgs) -> Result<()> {
     anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
-    if args.world.is_family() {
+    let mut world_args = args.world.clone();
+    rules_world_defaults(&args.controller, &mut world_args)?;
+    if world_args.is_family() {
         anyhow::ensure!(args.trace.is_none(), "--trace writes one episode of one world; it takes no world family");
-        let members = args.world.resolve_family()?;
+        let members = world_args.resolve_family()?;
+        limits::check_items("episodes' rewards", args.episodes as u64, 8)?;
         let rows = crate::per_world::evaluate(&members, args.episodes, args.seed, |w| controller(&args.controller, w))?;
         crate::per_world::print(
             &rows,
@@ -51,8 +56,12 @@ pub fn main(args: RunArgs) -> Result<()> {
         );
         return Ok(());
     }
-    let resolved = args.world.resolve()?;
+    let resolved = world_args.resolve()?;
     let mut world = resolved.world()?;
+    limits::check_items("episodes' rewards", args.episodes as u64, 8)?;
+    if args.trace.is_some() {
+        limits::check_trace(&world)?;
+    }
     let mut ctrl = controller(&args.controller, &world)?;
     let _ = CONTROLLERS;
     let mut rng = rng_from_seed(args.seed);
@@ -75,6 +84,8 @@ pub fn main(args: RunArgs) -> Result<()> {
 /// Prints the reward of a set of episodes, as text or JSON.
 pub fn report(args: &RunArgs, resolved: &Resolved, modules: usize, rewards: &[f64], wall: f64) {
     let (mean, std) = mean_std(rewards);
+    // One episode has no spread: `null` in JSON, said in words in text.
+    let std = std.is_finite().then_some(std);
     let turns = resolved.config.turns;
     if args.json {
         let v = serde_json::json!({
@@ -89,13 +100,21 @@ pub fn report(args: &RunArgs, resolved: &Resolved, modules: usize, rewards: &[f6
             "mean_reward": mean,
             "std_reward": std,
             "percent_of_t": percent_of_t(mean, turns),
-            "std_percent_of_t": percent_of_t(std, turns),
+            "std_percent_of_t": std.map(|s| percent_of_t(s, turns)),
             "wall_seconds": wall,
         });
         println!("{v}");
     } else {
+        let reward = match std {
+            Some(std) => format!(
+                "reward {mean:.3} ± {std:.3} ({:.1}% ± {:.1}% of T)",
+                percent_of_t(mean, turns),
+                percent_of_t(std, turns)
+            ),
+            None => format!("reward {mean:.3} ({:.1}% of T; one episode, so no spread)", percent_of_t(mean, turns)),
+        };
         println!(
-            "{} episode{} of `{}`, {} modules, T = {}, {} motion, {} timing: reward {:.3} ± {:.3} ({:.1}% ± {:.1}% of T)",
+            "{} episode{} of `{}`, {} modules, T = {}, {} motion, {} timing: {reward}",
             args.episodes,
             if args.episodes == 1 { "" } else { "s" },
             args.controller,
@@ -103,10 +122,6 @@ pub fn report(args: &RunArgs, resolved: &Resolved, modules: usize, rewards: &[f6
             turns,
             resolved.config.motion,
             resolved.config.timing,
-            mean,
-            std,
-            percent_of_t(mean, turns),
-            percent_of_t(std, turns)
         );
     }
 }

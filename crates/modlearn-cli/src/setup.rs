@@ -88,13 +88,14 @@ pub struct Resolved {
 
 impl Resolved {
     pub fn world(&self) -> Result<World> {
+        crate::limits::check_world(&self.config, &self.obstacles, &self.shape)?;
         World::new(self.config, &self.obstacles, &self.shape).context("the start configuration is impossible")
     }
 }
 
 /// Reads and parses a scenario file.
 pub fn read_scenario(path: &std::path::Path) -> Result<Scenario> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read scenario {}", path.display()))?;
+    let text = crate::limits::read_text(path, "scenario")?;
     Ok(Scenario::parse(&path.display().to_string(), &text)?)
 }
 
@@ -149,6 +150,7 @@ impl WorldArgs {
                 }
                 let origin =
                     sc.and_then(|s| s.modules.iter().map(|p| p.x).min()).map(|x| Pos::new(x, 0)).unwrap_or_default();
+                crate::limits::check_default_world(&config, &obstacles, n, origin)?;
                 default_shape(n, origin)
             }
             (None, Some(s)) => {

@@ -1,9 +1,9 @@
 //! `modlearn show`: an episode as an animated SVG, a GIF or an HTML viewer.
 
 use crate::output::write_atomic;
-use crate::policy::controller;
+use crate::policy::{controller, rules_world_defaults};
 use crate::setup::WorldArgs;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 use modlearn_show::{GifOptions, HtmlOptions, Labels, SvgOptions, Trace, render_gif, render_html, render_svg};
 use modlearn_sim::rng_from_seed;
@@ -17,7 +17,7 @@ pub struct ShowArgs {
     /// Show this trace file (SPEC section 11) instead of running an episode
     #[arg(long, value_name = "FILE")]
     pub trace: Option<PathBuf>,
-    /// Controller of the episode: random, hand-fast, hand-shape, policy:FILE, greedy:FILE [default: hand-fast]
+    /// Controller of the episode: random, hand-fast, hand-shape, rules:FILE, policy:FILE, greedy:FILE [default: hand-fast]
     #[arg(long, conflicts_with = "trace")]
     pub controller: Option<String>,
     /// Seed of the episode
@@ -56,15 +56,17 @@ pub fn main(args: ShowArgs) -> Result<()> {
     };
     let (trace, title) = match &args.trace {
         Some(path) => {
-            let text =
-                std::fs::read_to_string(path).with_context(|| format!("cannot read trace {}", path.display()))?;
+            let text = crate::limits::read_text(path, "trace")?;
             let trace = Trace::parse(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
             (trace, path.display().to_string())
         }
         None => {
             let name = args.controller.as_deref().unwrap_or("hand-fast");
-            let resolved = args.world.resolve()?;
+            let mut world_args = args.world.clone();
+            rules_world_defaults(name, &mut world_args)?;
+            let resolved = world_args.resolve()?;
             let mut world = resolved.world()?;
+            crate::limits::check_trace(&world)?;
             let mut ctrl = controller(name, &world)?;
             let trace = Trace::record(&mut world, &mut ctrl, &mut rng_from_seed(args.seed));
             if let Some(path) = &args.save_trace {

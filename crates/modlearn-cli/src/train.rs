@@ -1,15 +1,15 @@
 //! `modlearn train`: learn a controller over one or many seeds, in parallel,
 //! with checkpoints, resume, and results written atomically into `--out DIR`.
 
-use crate::family::{Scenarios, new_trainer, relative_to, resume_trainer, world_family};
+use crate::checkpoint::{self, SeedCheckpoint};
+use crate::family::{Scenarios, new_trainer, relative_to, world_family};
+use crate::limits;
 use crate::output::{mean_std, write_atomic};
 use crate::setup::{Sizes, WorldArgs};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use modlearn_learn::{
-    Algo, Checkpoint, Exploration, LearnConfig, Mask, Normalize, Preset, Trainer, WorldFamily, WorldSpec,
-};
+use modlearn_learn::{Algo, Exploration, LearnConfig, Mask, Normalize, Preset, Trainer, WorldFamily, WorldSpec};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
@@ -86,12 +86,57 @@ pub struct TrainArgs {
     /// Q-learning: exploration rule, epsilon-greedy or boltzmann (at --tau) [default: epsilon-greedy]
     #[arg(long)]
     pub exploration: Option<Exploration>,
+    /// Which reward each visit is credited with: episode (the paper's: the
+    /// episode's reward) or to-go (the progress made after the visit, less the
+    /// baseline's share still to come) [default: episode]
+    #[arg(long)]
+    pub credit: Option<modlearn_learn::Credit>,
+    /// Late sharpening: from --tau-end-start on, the temperature goes to this
+    /// τ over --tau-end-episodes (linearly in 1/τ), α following it so the step
+    /// in θ/τ keeps its size (0 = off) [default: 0]
+    #[arg(long, allow_negative_numbers = true)]
+    pub tau_end: Option<f64>,
+    /// The episode at which late sharpening starts [default: 0]
+    #[arg(long)]
+    pub tau_end_start: Option<u64>,
+    /// The length of the late sharpening, in episodes [default: 0]
+    #[arg(long)]
+    pub tau_end_episodes: Option<u64>,
+    /// Where θ starts: zero (the paper's), hand-fast or hand-shape (those
+    /// rules at --init-strength), or policy:FILE (a saved policy's tables;
+    /// a one-table policy starts every module of dgaps/qlearn) [default: zero]
+    #[arg(long, value_name = "INIT")]
+    pub init: Option<modlearn_learn::Init>,
+    /// The strength s of a rule start: θ[o][rule(o)] = s, every other entry 0
+    /// [default: 4]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub init_strength: Option<f64>,
     /// IGAPS: robot sizes, strictly increasing, ending at --modules [default: 2,3,...,N]
     #[arg(long, value_delimiter = ',')]
     pub schedule: Option<Vec<usize>>,
     /// IGAPS: episode budget of each stage [default: 10000]
     #[arg(long)]
     pub stage_budget: Option<u64>,
+    /// IGAPS: no stage ends before this many episodes (0 = the paper's rule) [default: 0]
+    #[arg(long, value_name = "EPISODES")]
+    pub stage_min_episodes: Option<u64>,
+    /// IGAPS: which plateau ends a stage: plateau (the first, the paper's) or
+    /// learned (the first above the stage's first block by more than ε) [default: plateau]
+    #[arg(long)]
+    pub stage_end: Option<modlearn_learn::StageEnd>,
+    /// IGAPS: what a new stage resets: none or schedules (the learner's
+    /// clock and baseline: τ and α schedules start again) [default: none]
+    #[arg(long)]
+    pub stage_restart: Option<modlearn_learn::StageRestart>,
+    /// IGAPS: the last stage, once converged: stop (the run ends) or run-on
+    /// (it learns on until --episodes) [default: stop]
+    #[arg(long)]
+    pub last_stage: Option<modlearn_learn::LastStage>,
+    /// IGAPS: each new stage starts from the last θ times this factor in
+    /// (0, 1] (1 = the paper's; less softens the policy so the larger robot
+    /// explores again) [default: 1]
+    #[arg(long, value_name = "FACTOR")]
+    pub stage_soften: Option<f64>,
     /// Convergence: block length W in episodes [default: 100]
     #[arg(long)]
     pub block: Option<usize>,
@@ -154,6 +199,7 @@ pub fn parse_seeds(s: &str) -> Result<Seeds, String> {
         if b < a {
             return Err(format!("empty seed range `{s}`"));
         }
+        limits::check_seeds((b - a).saturating_add(1)).map_err(|e| e.to_string())?;
         return Ok(Seeds((a..=b).collect()));
     }
     let v: Result<Vec<u64>, _> = s.split(',').map(|x| x.trim().parse::<u64>()).collect();
@@ -242,7 +288,7 @@ pub struct ResolvedTrain {
 }
 
 pub fn load_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = limits::read_text(path, "config")?;
     toml::from_str(&text).map_err(|e| {
         let (line, col) = e
             .span()
@@ -286,8 +332,19 @@ impl TrainArgs {
             ("--gamma", self.gamma.is_some()),
             ("--q-alpha", self.q_alpha.is_some()),
             ("--exploration", self.exploration.is_some()),
+            ("--credit", self.credit.is_some()),
+            ("--tau-end", self.tau_end.is_some()),
+            ("--tau-end-start", self.tau_end_start.is_some()),
+            ("--tau-end-episodes", self.tau_end_episodes.is_some()),
+            ("--init", self.init.is_some()),
+            ("--init-strength", self.init_strength.is_some()),
             ("--schedule", self.schedule.is_some()),
             ("--stage-budget", self.stage_budget.is_some()),
+            ("--stage-min-episodes", self.stage_min_episodes.is_some()),
+            ("--stage-end", self.stage_end.is_some()),
+            ("--stage-restart", self.stage_restart.is_some()),
+            ("--last-stage", self.last_stage.is_some()),
+            ("--stage-soften", self.stage_soften.is_some()),
             ("--block", self.block.is_some()),
             ("--seed", self.seed.is_some()),
             ("--seeds", self.seeds.is_some()),
@@ -370,9 +427,34 @@ impl TrainArgs {
             exploration: self.exploration,
             schedule: self.schedule.clone(),
             stage_budget: self.stage_budget,
+            stage_min_episodes: self.stage_min_episodes,
+            stage_end: self.stage_end,
+            stage_restart: self.stage_restart,
+            last_stage: self.last_stage,
+            stage_soften: self.stage_soften,
             block: self.block,
+            credit: self.credit,
+            tau_end: self.tau_end,
+            tau_end_start: self.tau_end_start,
+            tau_end_episodes: self.tau_end_episodes,
+            init: None,
+            init_strength: self.init_strength,
         }
         .apply(&mut file.learn);
+        // A policy named in a config file is relative to that file's folder;
+        // config.toml records it absolute, so that it trains again anywhere.
+        if let Some(init) = &self.init {
+            file.learn.init = init.clone();
+        } else if let (modlearn_learn::Init::Policy(p), Some(cfg)) = (&file.learn.init, &self.config)
+            && Path::new(p).is_relative()
+        {
+            file.learn.init =
+                modlearn_learn::Init::Policy(cfg.parent().unwrap_or(Path::new("")).join(p).display().to_string());
+        }
+        if let modlearn_learn::Init::Policy(p) = &file.learn.init {
+            let abs = std::fs::canonicalize(p).with_context(|| format!("init = policy:{p}: cannot find the policy"))?;
+            file.learn.init = modlearn_learn::Init::Policy(abs.display().to_string());
+        }
         let l = &mut file.learn;
         let r = &mut file.run;
         if let Some(v) = self.episodes {
@@ -412,7 +494,9 @@ impl TrainArgs {
         spec.build(None)?;
         if let Some(f) = &family {
             // Builds every world, and refuses what a family cannot do (IGAPS over sizes).
-            Trainer::new_family(f, l, 0).with_context(|| from("in the world family"))?;
+            // The start policy is checked against the family when each seed starts.
+            let check = LearnConfig { init: modlearn_learn::Init::Zero, ..l.clone() };
+            Trainer::new_family(f, &check, 0).with_context(|| from("in the world family"))?;
         }
         let world = WorldSection {
             modules: if family.is_some() { world_args.modules.clone() } else { Some(Sizes::one(n)) },
@@ -491,13 +575,6 @@ pub fn default_world(motion: modlearn_sim::MotionModel, modules: usize, turns: u
     )
 }
 
-/// The per-seed file of a checkpoint: the trainer's state and the wall time so far.
-#[derive(Serialize, Deserialize)]
-struct SeedCheckpoint {
-    wall_seconds: f64,
-    trainer: Checkpoint,
-}
-
 pub use modlearn_learn::SeedRun;
 
 enum SeedOutcome {
@@ -505,27 +582,31 @@ enum SeedOutcome {
     Interrupted,
 }
 
-fn checkpoint_path(dir: &Path, seed: u64) -> PathBuf {
-    dir.join("checkpoints").join(format!("seed-{seed}.json"))
+/// The saved policy a run starts from (`init = policy:FILE`), checked
+/// against the run's learner and world.
+pub fn start_policy(cfg: &ResolvedTrain) -> Result<Option<modlearn_learn::PolicyFile>> {
+    let modlearn_learn::Init::Policy(path) = &cfg.learn.init else { return Ok(None) };
+    let policy = crate::policy::load_policy(Path::new(path))?;
+    modlearn_learn::start_from_policy(&policy, cfg.learn.algo, cfg.spec.modules(), cfg.spec.config.observation)
+        .with_context(|| format!("init = policy:{path}"))?;
+    Ok(Some(policy))
 }
 
 fn run_seed(
     cfg: &ResolvedTrain,
+    start: Option<&modlearn_learn::PolicyFile>,
     dir: Option<&Path>,
     seed: u64,
     bar: &ProgressBar,
     stop_after: Option<u64>,
 ) -> Result<SeedOutcome> {
-    let path = dir.map(|d| checkpoint_path(d, seed));
-    let (mut trainer, mut wall) = if let Some(path) = path.as_ref().filter(|p| p.exists()) {
-        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-        let ck: SeedCheckpoint =
-            serde_json::from_str(&text).with_context(|| format!("corrupt checkpoint {}", path.display()))?;
-        let t = resume_trainer(&cfg.spec, cfg.family.as_ref(), &cfg.learn, ck.trainer)
-            .with_context(|| format!("cannot resume from {}", path.display()))?;
-        (t, ck.wall_seconds)
-    } else {
-        (new_trainer(&cfg.spec, cfg.family.as_ref(), &cfg.learn, seed)?, 0.0)
+    let resumed = match dir {
+        Some(d) => checkpoint::load(cfg, d, seed)?,
+        None => None,
+    };
+    let (mut trainer, mut wall) = match resumed {
+        Some(t) => t,
+        None => (new_trainer(&cfg.spec, cfg.family.as_ref(), &cfg.learn, seed, start)?, 0.0),
     };
     bar.inc(trainer.episodes_done());
     let total = cfg.run.episodes;
@@ -535,7 +616,7 @@ fn run_seed(
     let actions_before = trainer.actions();
     let mut compute = 0.0;
     while trainer.episodes_done() < total && !trainer.is_finished() {
-        let next = (trainer.episodes_done() / block + 1) * block;
+        let next = (trainer.episodes_done() / block).saturating_add(1).saturating_mul(block);
         let t = Instant::now();
         let mut sum = 0.0;
         let mut count = 0u64;
@@ -555,11 +636,31 @@ fn run_seed(
         }
         let stop = STOP.load(Ordering::Relaxed);
         let done = trainer.episodes_done() >= total || trainer.is_finished();
-        if let Some(path) = &path
-            && (stop || done || trainer.episodes_done() - last_checkpoint >= every)
+        let write = dir.is_some() && (stop || done || trainer.episodes_done() - last_checkpoint >= every);
+        // No checkpoint or policy is written from a diverged learner (the
+        // full scan of the tables only where a file is written).
+        let healthy = match trainer.diverged() {
+            Some(e) => Err(e),
+            None if write || done => trainer.check_finite(),
+            None => Ok(()),
+        };
+        if let Err(e) = healthy {
+            STOP.store(true, Ordering::Relaxed);
+            let kept = match dir.map(|d| checkpoint::path(d, seed)).filter(|p| p.exists()) {
+                Some(p) => format!("the last good checkpoint, {} (episode {last_checkpoint}), is kept", p.display()),
+                None => "no checkpoint had been written yet".to_string(),
+            };
+            bail!("{e}; {kept}, and no policy was written");
+        }
+        if let Some(d) = dir
+            && write
         {
             let ck = SeedCheckpoint { wall_seconds: wall, trainer: trainer.checkpoint() };
-            write_atomic(path, &serde_json::to_vec(&ck)?)?;
+            if let Err(e) = checkpoint::write(d, seed, &ck) {
+                // The other seeds stop at their next block, with their checkpoints.
+                STOP.store(true, Ordering::Relaxed);
+                return Err(e);
+            }
             last_checkpoint = trainer.episodes_done();
         }
         if stop && !done {
@@ -616,6 +717,9 @@ pub fn main(args: TrainArgs) -> Result<()> {
                     dir.display()
                 );
             }
+            limits::check_run(&cfg)?;
+            // A start policy that does not fit is refused before anything is written.
+            start_policy(&cfg)?;
             write_atomic(&dir.join("config.toml"), toml::to_string(&cfg)?.as_bytes())?;
             (cfg, dir)
         }
@@ -629,7 +733,7 @@ pub fn main(args: TrainArgs) -> Result<()> {
     let runs = train_seeds(
         &cfg,
         Some(&dir),
-        progress_bar(cfg.run.episodes * cfg.run.seeds.len() as u64, args.quiet),
+        progress_bar(cfg.run.episodes.saturating_mul(cfg.run.seeds.len() as u64), args.quiet),
         args.stop_after,
     )?;
     let Some(runs) = runs else {
@@ -639,16 +743,19 @@ pub fn main(args: TrainArgs) -> Result<()> {
     write_results(&cfg, &dir, &runs)?;
     let summary = summary_json(&cfg, &runs);
     let agg = &summary["aggregate"];
+    let (mean, percent) =
+        (agg["final_mean_reward"].as_f64().unwrap_or_default(), agg["percent_of_t"].as_f64().unwrap_or_default());
+    let reward = match agg["final_std_reward"].as_f64() {
+        Some(s) => format!("{mean:.2} ± {s:.2} ({percent:.1}% of T)"),
+        None => format!("{mean:.2} ({percent:.1}% of T; one seed, so no spread)"),
+    };
     println!(
-        "{} {} seed(s), {} timing: {}/{} converged; final reward {:.2} ± {:.2} ({:.1}% of T); results in {}",
+        "{} {} seed(s), {} timing: {}/{} converged; final reward {reward}; results in {}",
         cfg.learn.algo,
         runs.len(),
         cfg.spec.config.timing,
         agg["converged"],
         runs.len(),
-        agg["final_mean_reward"].as_f64().unwrap_or(f64::NAN),
-        agg["final_std_reward"].as_f64().unwrap_or(f64::NAN),
-        agg["percent_of_t"].as_f64().unwrap_or(f64::NAN),
         dir.display()
     );
     Ok(())
@@ -662,13 +769,19 @@ pub fn train_seeds(
     bar: ProgressBar,
     stop_after: Option<u64>,
 ) -> Result<Option<Vec<SeedRun>>> {
+    limits::check_run(cfg)?;
+    let start = start_policy(cfg)?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(cfg.run.threads).build()?;
-    let outcomes: Vec<Result<SeedOutcome>> =
-        pool.install(|| cfg.run.seeds.par_iter().map(|&seed| run_seed(cfg, dir, seed, &bar, stop_after)).collect());
+    let outcomes: Vec<Result<SeedOutcome>> = pool.install(|| {
+        cfg.run.seeds.par_iter().map(|&seed| run_seed(cfg, start.as_ref(), dir, seed, &bar, stop_after)).collect()
+    });
     bar.finish_and_clear();
+    // An error (a diverged seed, a failed write) stops the others at their
+    // next block: report it, not the interruption it caused.
+    let outcomes = outcomes.into_iter().collect::<Result<Vec<_>>>()?;
     let mut runs = Vec::new();
     for o in outcomes {
-        match o? {
+        match o {
             SeedOutcome::Done(r) => runs.push(*r),
             SeedOutcome::Interrupted => return Ok(None),
         }
@@ -695,6 +808,8 @@ pub fn curve_csv(runs: &[&SeedRun], block: usize) -> String {
         let (m, s) = mean_std(&xs);
         let min = xs.iter().copied().fold(f64::INFINITY, f64::min);
         let max = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        // A block of one episode has no spread: an empty field, not NaN.
+        let s = if s.is_finite() { s.to_string() } else { String::new() };
         out.push_str(&format!("{end},{m},{s},{min},{max},{seeds}\n"));
         start = end;
     }
@@ -742,11 +857,7 @@ pub struct MergeArgs {
 /// Reads a finished seed back from its folder: rewards from the checkpoint,
 /// the rest from summary.json.
 fn load_seed(dir: &Path, seed: u64, cfg: &ResolvedTrain, summary: &serde_json::Value) -> Result<SeedRun> {
-    let path = checkpoint_path(dir, seed);
-    let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
-    let ck: SeedCheckpoint =
-        serde_json::from_str(&text).with_context(|| format!("corrupt checkpoint {}", path.display()))?;
-    let trainer = resume_trainer(&cfg.spec, cfg.family.as_ref(), &cfg.learn, ck.trainer)?;
+    let trainer = checkpoint::load_finished(cfg, dir, seed)?;
     let run = summary["runs"]
         .as_array()
         .and_then(|runs| runs.iter().find(|r| r["seed"].as_u64() == Some(seed)))
@@ -765,9 +876,11 @@ pub fn merge(args: MergeArgs) -> Result<()> {
     for dir in &args.dirs {
         let cfg: ResolvedTrain =
             load_toml(&dir.join("config.toml")).with_context(|| format!("{} holds no run", dir.display()))?;
-        let summary: serde_json::Value = serde_json::from_slice(
-            &std::fs::read(dir.join("summary.json")).with_context(|| format!("{} has not finished", dir.display()))?,
-        )?;
+        let summary_path = dir.join("summary.json");
+        let text = limits::read_text(&summary_path, "summary")
+            .with_context(|| format!("{} has not finished", dir.display()))?;
+        let summary: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| anyhow::anyhow!("{}:{}:{}: {e}", summary_path.display(), e.line(), e.column()))?;
         if let Some(b) = &base {
             let same = b.spec == cfg.spec
                 && toml::to_string(&b.learn)? == toml::to_string(&cfg.learn)?

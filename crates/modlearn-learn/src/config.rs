@@ -5,11 +5,14 @@ use modlearn_sim::{Pos, World, WorldConfig, default_shape};
 use serde::{Deserialize, Serialize};
 
 use crate::convergence::ConvergenceParams;
+use crate::counts::Credit;
 use crate::error::LearnError;
 use crate::family::BaselineScope;
 use crate::gaps::{Comm, GapsOptions, Normalize};
 use crate::policy::Mask;
 use crate::qlearn::QParams;
+use crate::stages::{LastStage, StageEnd, StageRestart};
+use crate::warm_start::{DEFAULT_INIT_STRENGTH, Init};
 
 /// The start shape of a [`WorldSpec`].
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -182,7 +185,15 @@ pub const BEST_ALPHA_DECAY: u64 = 0;
 /// Temperature schedule start of the `best` preset.
 pub const BEST_TAU_START: f64 = 2.0;
 /// Temperature schedule length of the `best` preset.
-pub const BEST_TAU_EPISODES: u64 = 5_000;
+pub const BEST_TAU_EPISODES: u64 = 10_000;
+/// Late sharpening of the `best` preset (GAPS, IGAPS): to this τ ...
+pub const BEST_TAU_END: f64 = 0.25;
+/// ... from this episode ...
+pub const BEST_TAU_END_START: u64 = 14_000;
+/// ... over this many episodes (so the last 1,500 of a 20,000-episode run are sharp).
+pub const BEST_TAU_END_EPISODES: u64 = 4_500;
+/// IGAPS stages of the `best` preset start from the last θ times this factor.
+pub const BEST_STAGE_SOFTEN: f64 = 0.5;
 /// DGAPS reward gossip rounds of the `best` preset.
 pub const BEST_SHARE_REWARD: u32 = 10;
 /// DGAPS parameter mixing of the `best` preset.
@@ -208,6 +219,18 @@ pub struct LearnConfig {
     pub schedule: Option<Vec<usize>>,
     /// Episode budget of each IGAPS stage.
     pub stage_budget: u64,
+    /// IGAPS: no stage ends before this many episodes (0 = the paper's rule).
+    pub stage_min_episodes: u64,
+    /// IGAPS: which plateau ends a stage.
+    pub stage_end: StageEnd,
+    /// IGAPS: what a new stage resets in the learner.
+    pub stage_restart: StageRestart,
+    /// IGAPS: what the last stage does once converged.
+    pub last_stage: LastStage,
+    /// IGAPS: each new stage starts from the previous stage's `θ` times
+    /// this factor (1 = the paper's; below 1 softens the policy, so that the
+    /// larger robot explores again instead of keeping a small robot's habits).
+    pub stage_soften: f64,
     /// Q-learning parameters.
     pub q: QParams,
     /// The convergence measure's parameters.
@@ -229,6 +252,18 @@ pub struct LearnConfig {
     pub share_reward: u32,
     /// DGAPS: neighbour parameter mixing `μ ∈ [0, 1]` after the update (0 = off).
     pub share_params: f64,
+    /// Which reward each visit is credited with (`episode` = the paper's).
+    pub credit: Credit,
+    /// Late sharpening to this temperature (0 = off; see [`GapsOptions::tau_end`]).
+    pub tau_end: f64,
+    /// The episode at which late sharpening starts.
+    pub tau_end_start: u64,
+    /// The length of the late sharpening, in episodes.
+    pub tau_end_episodes: u64,
+    /// Where `θ` starts (SPEC section 8, warm start; `zero` = the paper's).
+    pub init: Init,
+    /// The strength `s` of a rule-table start (`init = hand-fast | hand-shape`).
+    pub init_strength: f64,
     /// On a world family: one reward baseline for the run, or one per world
     /// (no effect on one world, or without a baseline).
     pub baseline_scope: BaselineScope,
@@ -282,6 +317,11 @@ impl Default for LearnConfig {
             mask: Mask::None,
             schedule: None,
             stage_budget: DEFAULT_STAGE_BUDGET,
+            stage_min_episodes: 0,
+            stage_end: StageEnd::Plateau,
+            stage_restart: StageRestart::None,
+            last_stage: LastStage::Stop,
+            stage_soften: 1.0,
             q: QParams::default(),
             convergence: ConvergenceConfig::default(),
             baseline: 0.0,
@@ -291,6 +331,12 @@ impl Default for LearnConfig {
             normalize: Normalize::None,
             share_reward: 0,
             share_params: 0.0,
+            credit: Credit::Episode,
+            tau_end: 0.0,
+            tau_end_start: 0,
+            tau_end_episodes: 0,
+            init: Init::Zero,
+            init_strength: DEFAULT_INIT_STRENGTH,
             baseline_scope: BaselineScope::Run,
         }
     }
@@ -331,10 +377,25 @@ impl LearnConfig {
                     baseline_scope: BaselineScope::World,
                     ..base
                 };
-                if algo == Algo::Dgaps {
-                    c.alpha = BEST_DGAPS_ALPHA;
-                    c.share_reward = BEST_SHARE_REWARD;
-                    c.share_params = BEST_SHARE_PARAMS;
+                match algo {
+                    Algo::Dgaps => {
+                        c.alpha = BEST_DGAPS_ALPHA;
+                        c.share_reward = BEST_SHARE_REWARD;
+                        c.share_params = BEST_SHARE_PARAMS;
+                    }
+                    Algo::Gaps | Algo::Igaps => {
+                        c.credit = Credit::ToGo;
+                        c.tau_end = BEST_TAU_END;
+                        c.tau_end_start = BEST_TAU_END_START;
+                        c.tau_end_episodes = BEST_TAU_END_EPISODES;
+                    }
+                    Algo::QLearning => {}
+                }
+                if algo == Algo::Igaps {
+                    c.normalize = Normalize::Episode;
+                    c.stage_end = StageEnd::Learned;
+                    c.last_stage = LastStage::RunOn;
+                    c.stage_soften = BEST_STAGE_SOFTEN;
                 }
                 c
             }
@@ -349,6 +410,10 @@ impl LearnConfig {
             tau_start: self.tau_start,
             tau_episodes: self.tau_episodes,
             normalize: self.normalize,
+            credit: self.credit,
+            tau_end: self.tau_end,
+            tau_end_start: self.tau_end_start,
+            tau_end_episodes: self.tau_end_episodes,
         }
     }
 
@@ -368,10 +433,20 @@ impl LearnConfig {
 
     /// Checks every parameter, for a robot of `modules` modules of episodes of `turns` turns.
     pub fn validate(&self, modules: usize, turns: u32) -> Result<(), LearnError> {
+        crate::limits::check_counters(self.algo, modules, turns)?;
         positive("alpha", self.alpha)?;
         positive("tau", self.tau)?;
         in_unit("baseline", self.baseline, false)?;
         in_unit("share_params", self.share_params, false)?;
+        if self.algo == Algo::Igaps {
+            in_unit("stage_soften", self.stage_soften, true)?;
+        }
+        if self.tau_end != 0.0 {
+            positive("tau_end", self.tau_end)?;
+        }
+        if matches!(self.init, Init::HandFast | Init::HandShape) {
+            positive("init_strength", self.init_strength)?;
+        }
         if self.tau_start != 0.0 {
             positive("tau_start", self.tau_start)?;
             if self.tau_episodes == 0 {
@@ -456,8 +531,30 @@ pub struct LearnOverrides {
     pub schedule: Option<Vec<usize>>,
     /// `stage_budget`.
     pub stage_budget: Option<u64>,
+    /// `stage_min_episodes`.
+    pub stage_min_episodes: Option<u64>,
+    /// `stage_end`.
+    pub stage_end: Option<StageEnd>,
+    /// `stage_restart`.
+    pub stage_restart: Option<StageRestart>,
+    /// `last_stage`.
+    pub last_stage: Option<LastStage>,
+    /// `stage_soften`.
+    pub stage_soften: Option<f64>,
     /// `convergence.block`.
     pub block: Option<usize>,
+    /// `credit`.
+    pub credit: Option<Credit>,
+    /// `tau_end`.
+    pub tau_end: Option<f64>,
+    /// `tau_end_start`.
+    pub tau_end_start: Option<u64>,
+    /// `tau_end_episodes`.
+    pub tau_end_episodes: Option<u64>,
+    /// `init`.
+    pub init: Option<Init>,
+    /// `init_strength`.
+    pub init_strength: Option<f64>,
 }
 
 impl LearnOverrides {
@@ -488,6 +585,17 @@ impl LearnOverrides {
             config.schedule = self.schedule.clone();
         }
         set(&mut config.stage_budget, &self.stage_budget);
+        set(&mut config.stage_min_episodes, &self.stage_min_episodes);
+        set(&mut config.stage_end, &self.stage_end);
+        set(&mut config.stage_restart, &self.stage_restart);
+        set(&mut config.last_stage, &self.last_stage);
+        set(&mut config.stage_soften, &self.stage_soften);
         set(&mut config.convergence.block, &self.block);
+        set(&mut config.credit, &self.credit);
+        set(&mut config.tau_end, &self.tau_end);
+        set(&mut config.tau_end_start, &self.tau_end_start);
+        set(&mut config.tau_end_episodes, &self.tau_end_episodes);
+        set(&mut config.init, &self.init);
+        set(&mut config.init_strength, &self.init_strength);
     }
 }

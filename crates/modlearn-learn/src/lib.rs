@@ -49,25 +49,30 @@
 mod config;
 mod convergence;
 mod convert;
+mod counts;
 mod error;
 mod family;
 mod gaps;
+pub mod limits;
 mod policy;
 mod policy_file;
 mod qlearn;
 mod rules;
+mod stages;
 mod summary;
 mod trainer;
+mod warm_start;
 
 pub use config::{
     Algo, BEST_ALPHA, BEST_ALPHA_DECAY, BEST_BASELINE, BEST_DGAPS_ALPHA, BEST_SHARE_PARAMS, BEST_SHARE_REWARD,
-    BEST_TAU_EPISODES, BEST_TAU_START, ConvergenceConfig, DEFAULT_ALPHA, DEFAULT_STAGE_BUDGET, LearnConfig,
-    LearnOverrides, Preset, ShapeSpec, WorldSpec,
+    BEST_STAGE_SOFTEN, BEST_TAU_END, BEST_TAU_END_EPISODES, BEST_TAU_END_START, BEST_TAU_EPISODES, BEST_TAU_START,
+    ConvergenceConfig, DEFAULT_ALPHA, DEFAULT_STAGE_BUDGET, LearnConfig, LearnOverrides, Preset, ShapeSpec, WorldSpec,
 };
 pub use convergence::{
     Convergence, ConvergenceParams, ConvergenceReport, block_means, convergence, is_plateau, plateau_at_end,
 };
 pub use convert::{binary_of_ternary, convert_policy};
+pub use counts::Credit;
 pub use error::LearnError;
 pub use family::{
     BaselineScope, FamilyCheckpoint, FamilyWorld, MAX_FAMILY, WorldFamily, family_observation, parse_sizes,
@@ -79,5 +84,7 @@ pub use policy_file::{
 };
 pub use qlearn::{Exploration, QLearning, QParams};
 pub use rules::{ExtractedRule, extract_rules, rules_to_table};
+pub use stages::{LastStage, StageEnd, StageRestart};
 pub use summary::{Aggregate, FamilyEntry, SeedRun, TrainSummary, final_mean_reward, mean_std, verdict_name};
 pub use trainer::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, Checkpoint, Progress, StageReport, Trainer};
+pub use warm_start::{DEFAULT_INIT_STRENGTH, Init, StartTables, start_from_policy, start_from_rules, table_from_rules};

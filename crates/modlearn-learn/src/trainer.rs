@@ -12,6 +12,10 @@ use crate::gaps::{Baseline, Dgaps, Gaps, LearnerState};
 use crate::policy::BoltzmannTable;
 use crate::policy_file::{POLICY_FORMAT, POLICY_VERSION, PolicyFile, PolicyTable, TableKind};
 use crate::qlearn::QLearning;
+use crate::stages::{LastStage, StageEnd, StageRestart};
+use crate::warm_start::{Init, StartTables, start_from_policy, start_from_rules};
+
+mod finite;
 
 /// What the progress callback sees after every episode.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -52,6 +56,8 @@ pub struct StageReport {
     pub plateau_mean: Option<f64>,
 }
 
+// One per trainer, so the variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 enum Learner {
     Gaps(Gaps),
@@ -88,6 +94,9 @@ pub struct Trainer {
     igaps: Option<Igaps>,
     /// The other worlds of a family (`None` for one world).
     family: Option<FamilyWorlds>,
+    /// The episode after which a parameter or baseline was first seen not
+    /// finite, and which (see [`Trainer::diverged`]).
+    diverged: Option<(u64, String)>,
 }
 
 /// Everything a [`Trainer`] needs to continue: parameters, RNG state,
@@ -153,7 +162,51 @@ fn bad(msg: impl Into<String>) -> LearnError {
 
 impl Trainer {
     /// A fresh run. Fails with a clear error on a bad configuration or world.
+    /// A run whose `init` is `policy:FILE` needs the policy: use
+    /// [`Trainer::new_from_policy`].
     pub fn new(spec: &WorldSpec, config: &LearnConfig, seed: u64) -> Result<Trainer, LearnError> {
+        Trainer::new_from_policy(spec, config, seed, None)
+    }
+
+    /// A fresh run whose parameters start where `config.init` says (SPEC
+    /// section 8, warm start); `policy` is the saved policy of `init =
+    /// policy:FILE` (this crate reads no files). A policy that does not fit
+    /// the learner or the world is refused with the reason.
+    pub fn new_from_policy(
+        spec: &WorldSpec,
+        config: &LearnConfig,
+        seed: u64,
+        policy: Option<&PolicyFile>,
+    ) -> Result<Trainer, LearnError> {
+        let mut t = Trainer::build(spec, config, seed)?;
+        if let Some(start) = start_tables(spec, config, policy)? {
+            t.install(start);
+        }
+        Ok(t)
+    }
+
+    /// Puts the starting tables into the learner.
+    fn install(&mut self, start: StartTables) {
+        let c = &self.config;
+        self.learner = match &self.learner {
+            Learner::Gaps(_) => {
+                let table = BoltzmannTable::from_theta(start.into_iter().next().expect("one table"), c.tau);
+                Learner::Gaps(Gaps::with_table(table, c.alpha, c.mask).with_options(c.gaps_options()))
+            }
+            Learner::Dgaps(_) => {
+                let tables = start.into_iter().map(|t| BoltzmannTable::from_theta(t, c.tau)).collect();
+                Learner::Dgaps(
+                    Dgaps::with_tables(tables, c.alpha, c.mask)
+                        .with_options(c.gaps_options())
+                        .with_comm(c.comm(), self.spec.config.motion),
+                )
+            }
+            Learner::Q(_) => Learner::Q(QLearning::with_tables(start, c.q, c.tau, c.mask)),
+        };
+    }
+
+    /// A fresh run with every parameter at zero.
+    fn build(spec: &WorldSpec, config: &LearnConfig, seed: u64) -> Result<Trainer, LearnError> {
         let n = spec.modules();
         config.validate(n, spec.config.turns)?;
         let params = config.convergence.resolve(spec.config.turns);
@@ -196,6 +249,7 @@ impl Trainer {
             actions: 0,
             igaps,
             family: None,
+            diverged: None,
         })
     }
 
@@ -207,8 +261,19 @@ impl Trainer {
     /// robot itself, so its family must have one robot size (scenarios only):
     /// each stage then trains on every scenario at the stage's size.
     pub fn new_family(family: &WorldFamily, config: &LearnConfig, seed: u64) -> Result<Trainer, LearnError> {
+        Trainer::new_family_from_policy(family, config, seed, None)
+    }
+
+    /// [`Trainer::new_family`] with a warm start ([`Trainer::new_from_policy`]):
+    /// the starting tables are those of the family's largest robot.
+    pub fn new_family_from_policy(
+        family: &WorldFamily,
+        config: &LearnConfig,
+        seed: u64,
+        policy: Option<&PolicyFile>,
+    ) -> Result<Trainer, LearnError> {
         if family.len() == 1 {
-            return Trainer::new(&family.worlds()[0].spec, config, seed);
+            return Trainer::new_from_policy(&family.worlds()[0].spec, config, seed, policy);
         }
         let home = family.largest();
         if config.algo == Algo::Igaps {
@@ -223,7 +288,7 @@ impl Trainer {
                 family.build_all(Some(m))?;
             }
         }
-        let mut t = Trainer::new(&family.worlds()[home].spec, config, seed)?;
+        let mut t = Trainer::new_from_policy(&family.worlds()[home].spec, config, seed, policy)?;
         t.install_family(family)?;
         Ok(t)
     }
@@ -310,7 +375,7 @@ impl Trainer {
     /// returns how many ran. `on_episode` is called after each.
     pub fn run(&mut self, episodes: u64, mut on_episode: impl FnMut(&Progress)) -> u64 {
         let mut done = 0;
-        while done < episodes && !self.is_finished() {
+        while done < episodes && !self.is_finished() && self.diverged.is_none() {
             let progress = self.episode();
             done += 1;
             on_episode(&progress);
@@ -347,6 +412,9 @@ impl Trainer {
         if self.igaps.is_some() {
             self.igaps_bookkeeping();
         }
+        if self.diverged.is_none() {
+            self.diverged = self.non_finite_flag().map(|what| (self.episodes_done(), what));
+        }
         Progress { episode: self.episodes_done(), reward: summary.reward, modules, stage, actions: self.actions }
     }
 
@@ -354,26 +422,35 @@ impl Trainer {
     fn igaps_bookkeeping(&mut self) {
         let w = self.params.block;
         let k = self.params.plateau_blocks;
-        let budget = self.config.stage_budget;
+        let eps = self.params.epsilon;
+        let c = &self.config;
         let Some(g) = self.igaps.as_mut() else { return };
+        let last = g.stages.len() == g.schedule.len();
+        let run_on = last && c.last_stage == LastStage::RunOn;
         let stage = g.stages.last_mut().expect("a stage");
         stage.episodes += 1;
         if stage.episodes % w as u64 == 0 {
             let end = self.rewards.len();
             let b = &self.rewards[end - w..end];
             g.block_means.push(b.iter().sum::<f64>() / w as f64);
-            if plateau_at_end(&g.block_means, &self.params) {
+            if !stage.converged
+                && stage.episodes >= c.stage_min_episodes
+                && plateau_at_end(&g.block_means, &self.params)
+            {
                 let blocks = g.block_means.len();
                 let first = (blocks - k) as u64 * w as u64;
-                let last = &g.block_means[blocks - k..];
-                stage.converged = true;
-                stage.episodes_to_convergence = Some(first);
-                stage.cumulative_episodes_to_convergence = Some(stage.start_episode + first);
-                stage.plateau_mean = Some(last.iter().sum::<f64>() / k as f64);
-                stage.ended = true;
+                let mean = g.block_means[blocks - k..].iter().sum::<f64>() / k as f64;
+                // `learned`: a flat start is not the end of a stage.
+                if c.stage_end == StageEnd::Plateau || mean > g.block_means[0] + eps {
+                    stage.converged = true;
+                    stage.episodes_to_convergence = Some(first);
+                    stage.cumulative_episodes_to_convergence = Some(stage.start_episode + first);
+                    stage.plateau_mean = Some(mean);
+                    stage.ended = !run_on;
+                }
             }
         }
-        if !stage.ended && stage.episodes >= budget {
+        if !stage.ended && !run_on && stage.episodes >= c.stage_budget {
             stage.ended = true;
         }
         if stage.ended {
@@ -391,7 +468,7 @@ impl Trainer {
                 f.rebuild(&mut self.world, Some(modules)).expect("stage worlds");
             }
             if let Learner::Gaps(l) = &mut self.learner {
-                l.next_stage();
+                l.next_stage(c.stage_restart == StageRestart::Schedules, c.stage_soften);
             }
         }
     }
@@ -409,11 +486,23 @@ impl Trainer {
                 let b = block_means(own, self.params.block);
                 let k = self.params.plateau_blocks;
                 let final_mean = (b.len() >= k).then(|| b[b.len() - k..].iter().sum::<f64>() / k as f64);
-                let verdict = match (g.finished && last.converged, last.cumulative_episodes_to_convergence) {
-                    (true, Some(episodes)) => {
-                        Convergence::Converged { episodes, plateau_mean: last.plateau_mean.unwrap_or(f64::NAN) }
+                let on_last = g.stages.len() == g.schedule.len();
+                let verdict = if self.config.last_stage == LastStage::RunOn && on_last {
+                    // The last stage learned on past its plateau: SPEC section
+                    // 9's verdict on its own rewards, counted from the run's start.
+                    match convergence(own, self.params).convergence {
+                        Convergence::Converged { episodes, plateau_mean } => {
+                            Convergence::Converged { episodes: last.start_episode + episodes, plateau_mean }
+                        }
+                        other => other,
                     }
-                    _ => Convergence::DidNotConverge,
+                } else {
+                    match (g.finished && last.converged, last.cumulative_episodes_to_convergence) {
+                        (true, Some(episodes)) => {
+                            Convergence::Converged { episodes, plateau_mean: last.plateau_mean.unwrap_or(f64::NAN) }
+                        }
+                        _ => Convergence::DidNotConverge,
+                    }
                 };
                 ConvergenceReport { convergence: verdict, block_means: b, final_mean }
             }
@@ -545,7 +634,8 @@ impl Trainer {
         if !same_config(config, &c.config) {
             return Err(bad("it was made with another learning configuration"));
         }
-        let mut t = Trainer::new(spec, config, c.seed)?;
+        // The checkpoint's tables replace the start's.
+        let mut t = Trainer::build(spec, config, c.seed)?;
         let obs = spec.config.observation.size();
         let n = spec.modules();
         let expected_tables = if config.algo.per_module() { n } else { 1 };
@@ -681,6 +771,29 @@ fn states_mut(learner: &mut Learner) -> &mut [LearnerState] {
         Learner::Dgaps(l) => l.states_mut(),
         Learner::Q(_) => &mut [],
     }
+}
+
+/// The starting tables `config.init` asks for, or `None` for zeros.
+fn start_tables(
+    spec: &WorldSpec,
+    config: &LearnConfig,
+    policy: Option<&PolicyFile>,
+) -> Result<Option<StartTables>, LearnError> {
+    let (motion, observation) = (spec.config.motion, spec.config.observation);
+    let modules = spec.modules();
+    let gait = match &config.init {
+        Init::Zero => return Ok(None),
+        Init::HandFast => modlearn_gaits::Gait::HandFast,
+        Init::HandShape => modlearn_gaits::Gait::HandShape,
+        Init::Policy(path) => {
+            let policy = policy.ok_or_else(|| {
+                LearnError::BadPolicy(format!("init = policy:{path}, but the policy's tables were not given"))
+            })?;
+            return start_from_policy(policy, config.algo, modules, observation).map(Some);
+        }
+    };
+    let rules = gait.table(motion, observation);
+    Ok(Some(start_from_rules(&rules, config.init_strength, config.algo, modules)))
 }
 
 fn new_gaps(obs: usize, config: &LearnConfig) -> Gaps {

@@ -6,8 +6,8 @@
 
 use crate::setup::{Family, WorldOpts};
 use modlearn_learn::{
-    Algo, EvalMode, Exploration, LearnConfig, LearnOverrides, Mask, Normalize, PolicyFile, Preset, SeedRun,
-    TrainSummary, Trainer, mean_std,
+    Algo, Credit, EvalMode, Exploration, Init, LastStage, LearnConfig, LearnOverrides, Mask, Normalize, PolicyFile,
+    Preset, SeedRun, StageEnd, StageRestart, TrainSummary, Trainer, mean_std,
 };
 use modlearn_sim::{
     Controller, ObservationMode, RandomController, RuleTable, TraceWriter, World, percent_of_t, rng_from_seed,
@@ -40,6 +40,21 @@ pub struct LearnOpts {
     pub normalize: Option<String>,
     pub share_reward: Option<u32>,
     pub share_params: Option<f64>,
+
+    pub stage_min_episodes: Option<u64>,
+    pub stage_end: Option<String>,
+    pub stage_restart: Option<String>,
+    pub last_stage: Option<String>,
+    pub stage_soften: Option<f64>,
+    pub credit: Option<String>,
+    pub tau_end: Option<f64>,
+    pub tau_end_start: Option<u64>,
+    pub tau_end_episodes: Option<u64>,
+    pub init: Option<String>,
+    pub init_strength: Option<f64>,
+    /// The text of the policy file of `init = "policy:FILE"` (the Python
+    /// side reads the file).
+    pub init_policy_json: Option<String>,
     pub baseline_scope: Option<String>,
 }
 
@@ -80,7 +95,18 @@ impl LearnOpts {
             exploration: parse::<Exploration>(&self.exploration)?,
             schedule: self.schedule.clone(),
             stage_budget: self.stage_budget,
+            stage_min_episodes: self.stage_min_episodes,
+            stage_end: parse::<StageEnd>(&self.stage_end)?,
+            stage_restart: parse::<StageRestart>(&self.stage_restart)?,
+            last_stage: parse::<LastStage>(&self.last_stage)?,
+            stage_soften: self.stage_soften,
             block: self.block,
+            credit: parse::<Credit>(&self.credit)?,
+            tau_end: self.tau_end,
+            tau_end_start: self.tau_end_start,
+            tau_end_episodes: self.tau_end_episodes,
+            init: parse::<Init>(&self.init)?,
+            init_strength: self.init_strength,
         }
         .apply(&mut l);
         // As the CLI: every default made explicit (this changes no number).
@@ -98,13 +124,14 @@ impl LearnOpts {
 fn run_seed(
     world: &Family,
     learn: &LearnConfig,
+    start: Option<&PolicyFile>,
     episodes: u64,
     seed: u64,
     stop: &AtomicBool,
 ) -> Result<Option<SeedRun>, String> {
     let trainer = match &world.family {
-        Some(f) => Trainer::new_family(f, learn, seed),
-        None => Trainer::new(&world.home.spec, learn, seed),
+        Some(f) => Trainer::new_family_from_policy(f, learn, seed, start),
+        None => Trainer::new_from_policy(&world.home.spec, learn, seed, start),
     };
     let mut trainer = trainer.map_err(|e| e.to_string())?;
     let block = learn.convergence.block.max(1) as u64;
@@ -118,7 +145,12 @@ fn run_seed(
         let t = Instant::now();
         trainer.run_until(next.min(episodes), |_| {});
         compute += t.elapsed().as_secs_f64();
+        // A diverged learner runs no further: stop with its error.
+        if let Some(e) = trainer.diverged() {
+            return Err(e.to_string());
+        }
     }
+    trainer.check_finite().map_err(|e| e.to_string())?;
     let actions = trainer.actions() - actions_before;
     let speed = if compute > 0.0 { actions as f64 / compute } else { 0.0 };
     Ok(Some(SeedRun::of(&trainer, compute, speed)))
@@ -187,16 +219,37 @@ pub fn train(
     let scenarios = if scenarios.is_empty() { world.scenario.iter().cloned().collect() } else { scenarios };
     let resolved = world.resolve_family(&scenarios, sizes.as_deref())?;
     resolved.home.spec.build(None).map_err(value_error)?;
-    let learn = learn.resolve(resolved.home.shape.len(), resolved.home.config.turns)?;
+    let start = match (&learn.init_policy_json, &learn.init) {
+        (Some(json), _) => {
+            let p: PolicyFile = serde_json::from_str(json)
+                .map_err(|e| value_error(format!("init: not a modlearn policy file: {e}")))?;
+            Some(p)
+        }
+        (None, Some(i)) if i.starts_with("policy:") => {
+            return Err(value_error("init = policy:FILE needs the policy (the Python side reads FILE)"));
+        }
+        _ => None,
+    };
+    let home = &resolved.home;
+    let learn = learn.resolve(home.shape.len(), home.config.turns)?;
+    if let Some(p) = &start {
+        modlearn_learn::start_from_policy(p, learn.algo, home.spec.modules(), home.spec.config.observation)
+            .map_err(value_error)?;
+    }
     if let Some(f) = &resolved.family {
         // Builds every world, and refuses what a family cannot do (IGAPS over sizes).
-        Trainer::new_family(f, &learn, 0).map_err(value_error)?;
+        let check = LearnConfig { init: Init::Zero, ..learn.clone() };
+        Trainer::new_family(f, &check, 0).map_err(value_error)?;
     }
+    crate::limits::check_train(&home.spec, &learn, episodes, seeds.len(), threads)?;
     let stop = AtomicBool::new(false);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(value_error)?;
     let outcomes = detached(py, &stop, || {
         pool.install(|| {
-            seeds.par_iter().map(|&seed| run_seed(&resolved, &learn, episodes, seed, &stop)).collect::<Vec<_>>()
+            seeds
+                .par_iter()
+                .map(|&seed| run_seed(&resolved, &learn, start.as_ref(), episodes, seed, &stop))
+                .collect::<Vec<_>>()
         })
     })?;
     let mut runs = Vec::new();
@@ -310,6 +363,12 @@ pub fn run(
     }
     let resolved = world.resolve()?;
     let mut w = resolved.world()?;
+    crate::limits::check_items("episodes' rewards", episodes as u64, 8)?;
+    if trace {
+        let c = w.config();
+        let bytes = modlearn_sim::limits::trace_bytes(w.len(), w.obstacles().len(), c.turns);
+        crate::limits::check_items("bytes of the trace", bytes, 1)?;
+    }
     let mut ctrl = build_controller(&controller, &w)?;
     let stop = AtomicBool::new(false);
     let (rewards, wall, trace_text) = detached(py, &stop, || {

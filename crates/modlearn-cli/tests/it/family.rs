@@ -19,8 +19,9 @@ fn final_reward(dir: &Path) -> f64 {
     summary(dir)["runs"][0]["final_mean_reward"].as_f64().unwrap()
 }
 
-/// Single-world runs are bit for bit what they were before world families
-/// existed: the final rewards of commit 61fac4e, for every learner.
+/// Single-world runs are bit for bit what they are without world families:
+/// the final rewards of main at b397afe (before families were merged), for
+/// every learner; `--preset best` with its per-world baselines included.
 #[test]
 fn single_world_runs_are_unchanged() {
     let base = temp_dir("golden");
@@ -28,11 +29,11 @@ fn single_world_runs_are_unchanged() {
     let course = base.join("course.txt");
     let cases: [(&str, &[&str], f64); 6] = [
         ("gaps", &[], 2.868148148148151),
-        ("best", &["--preset", "best"], 5.9535185185185195),
-        ("dgaps", &["--preset", "best", "--algo", "dgaps", "--modules", "6"], 7.80277777777778),
+        ("best", &["--preset", "best"], 5.55851851851852),
+        ("dgaps", &["--preset", "best", "--algo", "dgaps", "--modules", "6"], 7.85111111111111),
         ("q", &["--algo", "qlearn", "--modules", "5"], 16.744666666666667),
         ("igaps", &["--algo", "igaps", "--modules", "4", "--stage-budget", "200"], 7.00833333333333),
-        ("course", &["--preset", "best", "--scenario", p(&course)], 4.937500000000003),
+        ("course", &["--preset", "best", "--scenario", p(&course)], 5.294722222222224),
     ];
     for (name, extra, expected) in cases {
         let dir = base.join(name);

@@ -1,8 +1,11 @@
 //! End-to-end tests of the `modlearn` binary.
 
+mod corpus;
 mod errors;
 mod family;
+mod limits;
 mod train;
+mod verify;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -5,6 +5,7 @@ mod equivalence;
 mod family;
 mod gaps_update;
 mod ingredients;
+mod limits;
 mod masked_gradient;
 mod softmax;
 mod trainer;

@@ -36,20 +36,36 @@ LEARN_KEYS = (
     "normalize",
     "share_reward",
     "share_params",
+    "stage_min_episodes",
+    "stage_end",
+    "stage_restart",
+    "last_stage",
+    "stage_soften",
+    "credit",
+    "tau_end",
+    "tau_end_start",
+    "tau_end_episodes",
+    "init",
+    "init_strength",
     "baseline_scope",
 )
 
 _STR_KEYS = {
     "motion", "order", "observation", "ground", "timing", "algo", "mask", "exploration", "preset", "normalize",
+    "credit", "init", "stage_end", "stage_restart", "last_stage",
     "baseline_scope",
 }
 _UINT_KEYS = {
     "modules", "turns", "stage_budget", "block", "episodes", "threads", "seed",
-    "alpha_decay", "tau_episodes", "share_reward",
+    "alpha_decay", "tau_episodes", "share_reward", "tau_end_start", "tau_end_episodes", "stage_min_episodes",
 }
-_FLOAT_KEYS = {"alpha", "tau", "epsilon", "gamma", "q_alpha", "baseline", "tau_start", "share_params"}
+_FLOAT_KEYS = {
+    "alpha", "tau", "epsilon", "gamma", "q_alpha", "baseline", "tau_start", "share_params", "tau_end", "init_strength", "stage_soften",
+}
 _U64_MAX = 2**64 - 1
 _U32_MAX = 2**32 - 1
+# As the Rust core (src/limits.rs) and the CLI: each seed keeps its rewards and policy.
+MAX_SEEDS = 1_000_000
 
 
 def check_keys(config: Dict[str, Any], known: Iterable[str], what: str) -> None:
@@ -202,6 +218,8 @@ def parse_seeds(value: Any) -> List[int]:
                 raise bad from None
             if hi < lo:
                 raise ValueError(f"empty seed range {value!r}")
+            if hi - lo + 1 > MAX_SEEDS:
+                raise ValueError(f"{hi - lo + 1} seeds is more than the limit of {MAX_SEEDS} seeds")
             return [as_uint("seed", x) for x in range(lo, hi + 1)]
         try:
             return [as_uint("seed", int(x.strip())) for x in s.split(",")]
