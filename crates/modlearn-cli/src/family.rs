@@ -283,6 +283,29 @@ impl<'de> Deserialize<'de> for Scenarios {
 mod tests {
     use super::*;
 
+    /// `ResolvedTrain::of_family`, the programmatic family run, trains what
+    /// the trainer trains on that family, seed for seed; IGAPS over sizes is refused.
+    #[test]
+    fn a_family_run_built_in_code_trains_the_family() {
+        use crate::train::{ResolvedTrain, progress_bar, train_seeds};
+        let args = WorldArgs { modules: Some(crate::setup::parse_sizes_arg("3..4").unwrap()), ..Default::default() };
+        let family = world_family(&args.resolve_family().unwrap()).unwrap();
+        let learn = LearnConfig::preset(modlearn_learn::Preset::Best, modlearn_learn::Algo::Gaps);
+        let cfg = ResolvedTrain::of_family(&family, &learn, vec![1, 2], 120, 2).unwrap();
+        assert_eq!((cfg.spec.modules(), cfg.family.as_ref()), (4, Some(&family)));
+        assert_eq!(cfg.world.modules.as_ref().map(|m| m.sizes.clone()), Some(vec![3, 4]));
+        let runs = train_seeds(&cfg, None, progress_bar(240, true), None).unwrap().unwrap();
+        for run in &runs {
+            let mut t = Trainer::new_family(&family, &cfg.learn, run.seed).unwrap();
+            t.run_until(120, |_| {});
+            let direct = modlearn_learn::SeedRun::of(&t, 0.0, 0.0);
+            assert_eq!(run.final_mean_reward.to_bits(), direct.final_mean_reward.to_bits(), "seed {}", run.seed);
+            assert_eq!(run.rewards, direct.rewards);
+        }
+        let igaps = LearnConfig { algo: modlearn_learn::Algo::Igaps, ..LearnConfig::default() };
+        assert!(ResolvedTrain::of_family(&family, &igaps, vec![1], 10, 1).is_err());
+    }
+
     #[test]
     fn paths_are_made_relative_to_the_config_folder() {
         let p = |s: &str| PathBuf::from(s);

@@ -565,6 +565,38 @@ impl ResolvedTrain {
             family: None,
         })
     }
+
+    /// A run of `learn` on a world family (SPEC v2 section 8), resolved as
+    /// `modlearn train --scenario … --modules …` would resolve it: `spec` is
+    /// the largest robot's world, `[world]` lists the family's sizes and
+    /// scenarios, and [`train_seeds`] then draws each episode's world. A family
+    /// of one world is [`ResolvedTrain::of`] that world. Refused as `train`
+    /// refuses it (IGAPS over several sizes, a world that cannot be built).
+    // For the report's generalisation experiments (reproduce/), which call it.
+    #[allow(dead_code)]
+    pub fn of_family(
+        family: &WorldFamily,
+        learn: &LearnConfig,
+        seeds: Vec<u64>,
+        episodes: u64,
+        threads: usize,
+    ) -> Result<ResolvedTrain> {
+        let home = &family.worlds()[family.largest()].spec;
+        let mut cfg = ResolvedTrain::of(home, learn, seeds, episodes, threads)?;
+        if family.len() == 1 {
+            return Ok(cfg);
+        }
+        let check = LearnConfig { init: modlearn_learn::Init::Zero, ..cfg.learn.clone() };
+        Trainer::new_family(family, &check, 0).context("in the world family")?;
+        let sizes: Vec<String> = family.sizes().iter().map(usize::to_string).collect();
+        let sizes = crate::setup::parse_sizes_arg(&sizes.join(",")).map_err(anyhow::Error::msg)?;
+        let scenarios: Vec<PathBuf> =
+            family.worlds().iter().filter_map(|w| w.scenario.as_ref().map(PathBuf::from)).collect();
+        cfg.world.modules = Some(sizes);
+        cfg.world.scenario = Some(Scenarios(scenarios)).filter(|s| !s.0.is_empty());
+        cfg.family = Some(family.clone());
+        Ok(cfg)
+    }
 }
 
 /// The SPEC default world: `modules` modules in the default shape, no obstacles.
