@@ -37,7 +37,7 @@ fn defaults() -> CourseOptions {
 /// Flags of `modlearn course`. Every course is a valid scenario: the robot
 /// (header `modules = N`, default shape at x = 0) never overlaps an obstacle,
 /// and options that cannot make a course are refused with the reason. The
-/// file's first lines say how it was made (docs/generalisation.md).
+/// file's first lines say how it was made (docs/families.md).
 #[derive(Args, Debug)]
 pub struct CourseArgs {
     /// What the course is made of: flat (no obstacles), steps (blocks of one

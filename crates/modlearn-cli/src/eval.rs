@@ -36,7 +36,7 @@ pub struct EvalArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Print the result as one JSON object (a family: a JSON array, one
-    /// object per world, then the mean's; docs/generalisation.md)
+    /// object per world, then the mean's; docs/families.md)
     #[arg(long)]
     pub json: bool,
 }

@@ -24,7 +24,7 @@ pub enum PolicyCommand {
     /// occupied), so the converted policy acts exactly as the binary one in
     /// every world, with or without obstacles; it can then be evaluated on
     /// courses and in mixed families, or continue learning there
-    /// (docs/generalisation.md).
+    /// (docs/families.md).
     Convert(ConvertArgs),
 }
 

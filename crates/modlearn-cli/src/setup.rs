@@ -48,7 +48,7 @@ pub struct WorldArgs {
     /// line on the ground) with optional `key = value` header lines. train,
     /// eval and run take several (repeat the flag) and folders (every `*.txt`
     /// file in it, sorted by name): a world family, every scenario × every
-    /// --modules size (docs/generalisation.md)
+    /// --modules size (docs/families.md)
     #[arg(long, value_name = "FILE|DIR")]
     pub scenario: Vec<PathBuf>,
 }

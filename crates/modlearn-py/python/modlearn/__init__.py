@@ -75,7 +75,7 @@ def train(
     KeyboardInterrupt.
 
     A world family (``modlearn train --scenario A --scenario B --modules
-    4..25``, docs/generalisation.md): ``scenario`` may be a list of paths or
+    4..25``, docs/families.md): ``scenario`` may be a list of paths or
     map texts, or a folder (its ``*.txt`` files sorted by name); ``modules``
     a range or list as text (``"4..25"``, ``"4,9,16"``) or a list of ints.
     The family is every scenario × every size; each episode's world is drawn
