@@ -55,7 +55,7 @@ fn load_one(cfg: &ResolvedTrain, file: &Path) -> Result<(Trainer, f64)> {
     let ck: SeedCheckpoint = serde_json::from_str(&text).map_err(|e| {
         anyhow::anyhow!("{}:{}:{}: corrupt or truncated checkpoint: {e}", file.display(), e.line(), e.column())
     })?;
-    let trainer = Trainer::resume(&cfg.spec, &cfg.learn, ck.trainer)
+    let trainer = crate::family::resume_trainer(&cfg.spec, cfg.family.as_ref(), &cfg.learn, ck.trainer)
         .with_context(|| format!("cannot resume from {}", file.display()))?;
     Ok((trainer, ck.wall_seconds))
 }

@@ -6,12 +6,16 @@
 mod ablate;
 mod bench;
 mod checkpoint;
+mod course;
 mod eval;
+mod family;
 pub mod fuzz;
 mod limits;
 mod output;
+mod per_world;
 mod plot;
 mod policy;
+mod policy_cmd;
 mod reproduce;
 mod rules;
 mod run;
@@ -58,6 +62,10 @@ enum Command {
     Rules(rules::RulesArgs),
     /// Analyse a deterministic controller exactly: E[R], speeds, stalls, worst case (SPEC section 12).
     Verify(verify::VerifyArgs),
+    /// Generate an obstacle course (steps, walls, overhangs, ramps) as a scenario file.
+    Course(course::CourseArgs),
+    /// Operations on policy files: `convert --to ternary IN OUT`.
+    Policy(policy_cmd::PolicyArgs),
 }
 
 /// Runs the command line: parses the arguments, runs the command, and exits
@@ -77,6 +85,8 @@ pub fn main() {
         Command::Show(args) => show::main(args),
         Command::Rules(args) => rules::main(args),
         Command::Verify(args) => verify::main(args),
+        Command::Course(args) => course::main(args),
+        Command::Policy(args) => policy_cmd::main(args),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

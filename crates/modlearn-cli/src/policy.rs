@@ -31,7 +31,7 @@ pub fn load_rules(path: &Path) -> Result<RuleSet> {
 pub fn rules_world_defaults(name: &str, world: &mut WorldArgs) -> Result<()> {
     if let Some(path) = name.strip_prefix("rules:") {
         let set = load_rules(Path::new(path))?;
-        if world.scenario.is_none() {
+        if world.scenario.is_empty() {
             world.motion = world.motion.or(set.motion);
             world.observation = world.observation.or(set.observation);
         }

@@ -2,14 +2,14 @@
 //! with checkpoints, resume, and results written atomically into `--out DIR`.
 
 use crate::checkpoint::{self, SeedCheckpoint};
+use crate::family::{Scenarios, new_trainer, relative_to, world_family};
 use crate::limits;
 use crate::output::{mean_std, write_atomic};
-use crate::setup::WorldArgs;
+use crate::setup::{Sizes, WorldArgs};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use modlearn_learn::{Algo, Exploration, LearnConfig, Mask, Normalize, Preset, ShapeSpec, Trainer, WorldSpec};
-use modlearn_sim::Pos;
+use modlearn_learn::{Algo, Exploration, LearnConfig, Mask, Normalize, Preset, Trainer, WorldFamily, WorldSpec};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
@@ -70,6 +70,10 @@ pub struct TrainArgs {
     /// DGAPS: neighbour parameter mixing μ in [0, 1] after each update (0 = off) [default: 0]
     #[arg(long, value_name = "MU", allow_negative_numbers = true)]
     pub share_params: Option<f64>,
+    /// On a world family: the reward baseline over the run's episodes (run)
+    /// or one per world (world; --preset best) [default: run]
+    #[arg(long)]
+    pub baseline_scope: Option<modlearn_learn::BaselineScope>,
     /// Q-learning: exploration rate ε of ε-greedy [default: 0.1]
     #[arg(long, allow_negative_numbers = true)]
     pub epsilon: Option<f64>,
@@ -210,14 +214,16 @@ pub fn parse_seeds(s: &str) -> Result<Seeds, String> {
 #[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct WorldSection {
-    pub modules: Option<usize>,
+    /// One size, or a family's sizes (`"4..25"`, `[4, 9]`).
+    pub modules: Option<Sizes>,
     pub turns: Option<u32>,
     pub motion: Option<modlearn_sim::MotionModel>,
     pub order: Option<modlearn_sim::ModuleOrder>,
     pub observation: Option<modlearn_sim::ObservationMode>,
     pub ground: Option<modlearn_sim::GroundMode>,
     pub timing: Option<modlearn_sim::DecisionTiming>,
-    pub scenario: Option<PathBuf>,
+    /// One scenario file, or a family's files and folders.
+    pub scenario: Option<Scenarios>,
 }
 
 /// The `[run]` section.
@@ -261,6 +267,9 @@ pub struct TrainFile {
     /// `[world]`, which is what a user edits.
     #[serde(skip_serializing)]
     pub spec: Option<toml::Value>,
+    /// The exact worlds of a written family run; accepted and rebuilt from `[world]`, as `spec`.
+    #[serde(skip_serializing)]
+    pub family: Option<toml::Value>,
 }
 
 /// The resolved configuration written to `DIR/config.toml`: every value, with
@@ -271,7 +280,11 @@ pub struct ResolvedTrain {
     pub world: WorldSection,
     pub learn: LearnConfig,
     pub run: RunSection,
+    /// The world (of a family: its largest robot's).
     pub spec: WorldSpec,
+    /// The worlds of a family run, in order (absent for one world).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub family: Option<WorldFamily>,
 }
 
 pub fn load_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
@@ -300,7 +313,7 @@ impl TrainArgs {
             ("--observation", w.observation.is_some()),
             ("--ground", w.ground.is_some()),
             ("--timing", w.timing.is_some()),
-            ("--scenario", w.scenario.is_some()),
+            ("--scenario", !w.scenario.is_empty()),
             ("--algo", self.algo.is_some()),
             ("--episodes", self.episodes.is_some()),
             ("--preset", self.preset.is_some()),
@@ -314,6 +327,7 @@ impl TrainArgs {
             ("--normalize", self.normalize.is_some()),
             ("--share-reward", self.share_reward.is_some()),
             ("--share-params", self.share_params.is_some()),
+            ("--baseline-scope", self.baseline_scope.is_some()),
             ("--epsilon", self.epsilon.is_some()),
             ("--gamma", self.gamma.is_some()),
             ("--q-alpha", self.q_alpha.is_some()),
@@ -360,7 +374,7 @@ impl TrainArgs {
         let w = &self.world;
         let fw = &mut file.world;
         let world_args = WorldArgs {
-            modules: w.modules.or(fw.modules),
+            modules: w.modules.clone().or(fw.modules.clone()),
             turns: w.turns.or(fw.turns),
             motion: w.motion.or(fw.motion),
             order: w.order.or(fw.order),
@@ -368,16 +382,32 @@ impl TrainArgs {
             ground: w.ground.or(fw.ground),
             timing: w.timing.or(fw.timing),
             // A scenario named in a config file is relative to that file's folder.
-            scenario: w.scenario.clone().or(fw.scenario.as_ref().map(|sc| match &self.config {
-                Some(cfg) if sc.is_relative() => cfg.parent().unwrap_or(Path::new("")).join(sc),
-                _ => sc.clone(),
-            })),
+            scenario: if w.scenario.is_empty() {
+                let listed = fw.scenario.iter().flat_map(|s| s.0.iter());
+                listed
+                    .map(|sc| match &self.config {
+                        Some(cfg) if sc.is_relative() => {
+                            crate::family::lexical(&cfg.parent().unwrap_or(Path::new("")).join(sc))
+                        }
+                        _ => sc.clone(),
+                    })
+                    .collect()
+            } else {
+                w.scenario.clone()
+            },
         };
         let from = |what: &str| match &self.config {
             Some(p) => format!("{what} (flags, then {})", p.display()),
             None => what.to_string(),
         };
-        let resolved = world_args.resolve().with_context(|| from("in the world settings"))?;
+        let members = world_args.resolve_family().with_context(|| from("in the world settings"))?;
+        let family = if members.len() > 1 {
+            Some(world_family(&members).with_context(|| from("in the world settings"))?)
+        } else {
+            None
+        };
+        let home = family.as_ref().map_or(0, |f| f.largest());
+        let resolved = &members[home].resolved;
         modlearn_learn::LearnOverrides {
             algo: self.algo,
             alpha: self.alpha,
@@ -390,6 +420,7 @@ impl TrainArgs {
             normalize: self.normalize,
             share_reward: self.share_reward,
             share_params: self.share_params,
+            baseline_scope: self.baseline_scope,
             epsilon: self.epsilon,
             gamma: self.gamma,
             q_alpha: self.q_alpha,
@@ -459,29 +490,25 @@ impl TrainArgs {
             l.schedule = Some(l.schedule_for(n));
         }
         l.validate(n, turns).with_context(|| from("in the learning settings"))?;
-        let is_default_shape = world_args.scenario.is_none() || world_args.modules.is_some();
-        let spec = WorldSpec {
-            config: resolved.config,
-            obstacles: resolved.obstacles.clone(),
-            shape: if is_default_shape {
-                let x = resolved.shape.iter().map(|p| p.x).min().unwrap_or(0);
-                ShapeSpec::Default { modules: n, origin: Pos::new(x, 0) }
-            } else {
-                ShapeSpec::Cells(resolved.shape.clone())
-            },
-        };
+        let spec = members[home].spec();
         spec.build(None)?;
+        if let Some(f) = &family {
+            // Builds every world, and refuses what a family cannot do (IGAPS over sizes).
+            // The start policy is checked against the family when each seed starts.
+            let check = LearnConfig { init: modlearn_learn::Init::Zero, ..l.clone() };
+            Trainer::new_family(f, &check, 0).with_context(|| from("in the world family"))?;
+        }
         let world = WorldSection {
-            modules: Some(n),
+            modules: if family.is_some() { world_args.modules.clone() } else { Some(Sizes::one(n)) },
             turns: Some(turns),
             motion: Some(resolved.config.motion),
             order: Some(resolved.config.order),
             observation: Some(resolved.config.observation),
             ground: Some(resolved.config.ground),
             timing: Some(resolved.config.timing),
-            scenario: world_args.scenario,
+            scenario: Some(Scenarios(world_args.scenario_files()?)).filter(|s| !s.0.is_empty()),
         };
-        Ok(ResolvedTrain { world, learn: file.learn, run: file.run, spec })
+        Ok(ResolvedTrain { world, learn: file.learn, run: file.run, spec, family })
     }
 }
 
@@ -523,7 +550,7 @@ impl ResolvedTrain {
         learn.validate(spec.modules(), turns)?;
         Ok(ResolvedTrain {
             world: WorldSection {
-                modules: Some(spec.modules()),
+                modules: Some(Sizes::one(spec.modules())),
                 turns: Some(turns),
                 motion: Some(spec.config.motion),
                 order: Some(spec.config.order),
@@ -535,7 +562,40 @@ impl ResolvedTrain {
             learn,
             run: RunSection { episodes, seeds, threads, ..RunSection::default() },
             spec: spec.clone(),
+            family: None,
         })
+    }
+
+    /// A run of `learn` on a world family (SPEC v2 section 8), resolved as
+    /// `modlearn train --scenario … --modules …` would resolve it: `spec` is
+    /// the largest robot's world, `[world]` lists the family's sizes and
+    /// scenarios, and [`train_seeds`] then draws each episode's world. A family
+    /// of one world is [`ResolvedTrain::of`] that world. Refused as `train`
+    /// refuses it (IGAPS over several sizes, a world that cannot be built).
+    // For the report's generalisation experiments (reproduce/), which call it.
+    #[allow(dead_code)]
+    pub fn of_family(
+        family: &WorldFamily,
+        learn: &LearnConfig,
+        seeds: Vec<u64>,
+        episodes: u64,
+        threads: usize,
+    ) -> Result<ResolvedTrain> {
+        let home = &family.worlds()[family.largest()].spec;
+        let mut cfg = ResolvedTrain::of(home, learn, seeds, episodes, threads)?;
+        if family.len() == 1 {
+            return Ok(cfg);
+        }
+        let check = LearnConfig { init: modlearn_learn::Init::Zero, ..cfg.learn.clone() };
+        Trainer::new_family(family, &check, 0).context("in the world family")?;
+        let sizes: Vec<String> = family.sizes().iter().map(usize::to_string).collect();
+        let sizes = crate::setup::parse_sizes_arg(&sizes.join(",")).map_err(anyhow::Error::msg)?;
+        let scenarios: Vec<PathBuf> =
+            family.worlds().iter().filter_map(|w| w.scenario.as_ref().map(PathBuf::from)).collect();
+        cfg.world.modules = Some(sizes);
+        cfg.world.scenario = Some(Scenarios(scenarios)).filter(|s| !s.0.is_empty());
+        cfg.family = Some(family.clone());
+        Ok(cfg)
     }
 }
 
@@ -578,7 +638,7 @@ fn run_seed(
     };
     let (mut trainer, mut wall) = match resumed {
         Some(t) => t,
-        None => (Trainer::new_from_policy(&cfg.spec, &cfg.learn, seed, start)?, 0.0),
+        None => (new_trainer(&cfg.spec, cfg.family.as_ref(), &cfg.learn, seed, start)?, 0.0),
     };
     bar.inc(trainer.episodes_done());
     let total = cfg.run.episodes;
@@ -676,8 +736,12 @@ pub fn main(args: TrainArgs) -> Result<()> {
             (cfg, dir.clone())
         }
         None => {
-            let cfg = args.resolve()?;
+            let mut cfg = args.resolve()?;
             let dir = args.out.clone().unwrap_or_else(|| PathBuf::from(format!("results/train-{}", cfg.learn.algo)));
+            // config.toml names its scenarios relative to its own folder.
+            if let Some(sc) = &mut cfg.world.scenario {
+                sc.0 = sc.0.iter().map(|p| relative_to(p, &dir)).collect();
+            }
             if dir.join("config.toml").exists() {
                 bail!(
                     "{} already holds a run: continue it with `modlearn train --resume {}`, or choose another --out",
@@ -785,7 +849,8 @@ pub fn curve_csv(runs: &[&SeedRun], block: usize) -> String {
 }
 
 pub fn summary_json(cfg: &ResolvedTrain, runs: &[SeedRun]) -> serde_json::Value {
-    let summary = modlearn_learn::TrainSummary::new(&cfg.spec, &cfg.learn, cfg.run.episodes, runs);
+    let summary = modlearn_learn::TrainSummary::new(&cfg.spec, &cfg.learn, cfg.run.episodes, runs)
+        .with_family(cfg.family.as_ref());
     serde_json::to_value(summary).expect("a summary is plain data")
 }
 
@@ -881,6 +946,14 @@ pub fn merge(args: MergeArgs) -> Result<()> {
         }
     }
     cfg.run.seeds = runs.iter().map(|r| r.seed).collect();
+    if let Some(sc) = &mut cfg.world.scenario {
+        // Relative to the first shard's folder, as it was written; now relative to the merged folder.
+        let first = &args.dirs[0];
+        sc.0 =
+            sc.0.iter()
+                .map(|p| relative_to(&if p.is_relative() { first.join(p) } else { p.clone() }, &args.out))
+                .collect();
+    }
     cfg.run.shard = None;
     cfg.run.all_seeds = None;
     write_atomic(&args.out.join("config.toml"), toml::to_string(&cfg)?.as_bytes())?;

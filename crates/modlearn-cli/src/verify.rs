@@ -80,8 +80,8 @@ fn policy_world_defaults(controller: &str, world_args: &mut WorldArgs) -> Result
     };
     let policy = load_policy(Path::new(path))?;
     world_args.observation = world_args.observation.or(Some(policy.observation));
-    if policy.per_module() && world_args.scenario.is_none() {
-        world_args.modules = world_args.modules.or(Some(policy.modules));
+    if policy.per_module() && world_args.scenario.is_empty() {
+        world_args.modules.get_or_insert_with(|| crate::setup::Sizes::one(policy.modules));
     }
     let Some(t) = policy.trained_in else {
         return Ok(Some(format!("{path} does not say the world it was trained in (an older file): the flags' world")));

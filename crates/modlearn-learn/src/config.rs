@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::convergence::ConvergenceParams;
 use crate::counts::Credit;
 use crate::error::LearnError;
+use crate::family::BaselineScope;
 use crate::gaps::{Comm, GapsOptions, Normalize};
 use crate::policy::Mask;
 use crate::qlearn::QParams;
@@ -265,6 +266,9 @@ pub struct LearnConfig {
     pub init: Init,
     /// The strength `s` of a rule-table start (`init = hand-fast | hand-shape`).
     pub init_strength: f64,
+    /// On a world family: one reward baseline for the run, or one per world
+    /// (no effect on one world, or without a baseline).
+    pub baseline_scope: BaselineScope,
 }
 
 /// A named set of ingredients (`modlearn train --preset NAME`).
@@ -335,6 +339,7 @@ impl Default for LearnConfig {
             tau_end_episodes: 0,
             init: Init::Zero,
             init_strength: DEFAULT_INIT_STRENGTH,
+            baseline_scope: BaselineScope::Run,
         }
     }
 }
@@ -371,6 +376,7 @@ impl LearnConfig {
                     tau_start: BEST_TAU_START,
                     tau_episodes: BEST_TAU_EPISODES,
                     normalize: Normalize::None,
+                    baseline_scope: BaselineScope::World,
                     ..base
                 };
                 match algo {
@@ -535,6 +541,8 @@ pub struct LearnOverrides {
     pub share_reward: Option<u32>,
     /// `share_params`.
     pub share_params: Option<f64>,
+    /// `baseline_scope`.
+    pub baseline_scope: Option<BaselineScope>,
     /// `q.epsilon`.
     pub epsilon: Option<f64>,
     /// `q.gamma`.
@@ -592,6 +600,7 @@ impl LearnOverrides {
         set(&mut config.normalize, &self.normalize);
         set(&mut config.share_reward, &self.share_reward);
         set(&mut config.share_params, &self.share_params);
+        set(&mut config.baseline_scope, &self.baseline_scope);
         set(&mut config.q.epsilon, &self.epsilon);
         set(&mut config.q.gamma, &self.gamma);
         set(&mut config.q.alpha, &self.q_alpha);

@@ -9,6 +9,9 @@
 //! - [`Trainer`]: a deterministic, resumable training driver over a
 //!   [`WorldSpec`] and a [`LearnConfig`], with [`Checkpoint`]s and the learned
 //!   [`PolicyFile`], which turns back into a controller for evaluation.
+//! - [`WorldFamily`]: training on a list of worlds (scenarios, robot sizes),
+//!   one drawn per episode (SPEC v2 section 8).
+//! - [`convert_policy`]: a binary policy as a ternary one that acts the same.
 //! - [`extract_rules`]: the deterministic rules of a learned table.
 //! - [`stats`]: statistics over seeds as the field reports them (IQM,
 //!   stratified-bootstrap intervals, performance profiles, probability of
@@ -48,8 +51,10 @@
 
 mod config;
 mod convergence;
+mod convert;
 mod counts;
 mod error;
+mod family;
 mod gaps;
 pub mod limits;
 mod policy;
@@ -71,8 +76,12 @@ pub use config::{
 pub use convergence::{
     Convergence, ConvergenceParams, ConvergenceReport, block_means, convergence, is_plateau, plateau_at_end,
 };
+pub use convert::{binary_of_ternary, convert_policy};
 pub use counts::Credit;
 pub use error::LearnError;
+pub use family::{
+    BaselineScope, FamilyCheckpoint, FamilyWorld, MAX_FAMILY, WorldFamily, family_observation, parse_sizes,
+};
 pub use gaps::{Baseline, Comm, Dgaps, DgapsReward, Gaps, GapsOptions, LearnerState, Normalize, REFERENCE_VISITS};
 pub use policy::{BoltzmannTable, Mask, softmax};
 pub use policy_file::{
@@ -81,6 +90,6 @@ pub use policy_file::{
 pub use qlearn::{Exploration, QLearning, QParams};
 pub use rules::{ExtractedRule, extract_rules, rules_to_table};
 pub use stages::{LastStage, StageEnd, StageRestart};
-pub use summary::{Aggregate, SeedRun, TrainSummary, final_mean_reward, mean_std, verdict_name};
+pub use summary::{Aggregate, FamilyEntry, SeedRun, TrainSummary, final_mean_reward, mean_std, verdict_name};
 pub use trainer::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, Checkpoint, Progress, StageReport, Trainer};
 pub use warm_start::{DEFAULT_INIT_STRENGTH, Init, StartTables, start_from_policy, start_from_rules, table_from_rules};

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::{Algo, LearnConfig, WorldSpec};
 use crate::convergence::{Convergence, ConvergenceParams, ConvergenceReport, block_means, convergence, plateau_at_end};
 use crate::error::LearnError;
+use crate::family::{FamilyCheckpoint, FamilyWorlds, WorldFamily};
 use crate::gaps::{Baseline, Dgaps, Gaps, LearnerState};
 use crate::policy::BoltzmannTable;
 use crate::policy_file::{POLICY_FORMAT, POLICY_VERSION, PolicyFile, PolicyTable, TableKind};
@@ -14,6 +15,8 @@ use crate::qlearn::QLearning;
 use crate::stages::{LastStage, StageEnd, StageRestart};
 use crate::warm_start::{Init, StartTables, start_from_policy, start_from_rules};
 
+mod family;
+use family::states_mut;
 mod finite;
 
 /// What the progress callback sees after every episode.
@@ -91,6 +94,8 @@ pub struct Trainer {
     rewards: Vec<f64>,
     actions: u64,
     igaps: Option<Igaps>,
+    /// The other worlds of a family (`None` for one world).
+    family: Option<FamilyWorlds>,
     /// The episode after which a parameter or baseline was first seen not
     /// finite, and which (see [`Trainer::diverged`]).
     diverged: Option<(u64, String)>,
@@ -134,6 +139,10 @@ pub struct Checkpoint {
     /// checkpoints written before the state existed: a fresh state).
     #[serde(default)]
     pub learner_states: Vec<[u64; 3]>,
+    /// The world family of a run on more than one world (absent otherwise;
+    /// `spec` is then its largest robot's world).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub family: Option<FamilyCheckpoint>,
 }
 
 fn state_bits(s: &LearnerState) -> [u64; 3] {
@@ -241,11 +250,17 @@ impl Trainer {
             rewards: Vec::new(),
             actions: 0,
             igaps,
+            family: None,
             diverged: None,
         })
     }
 
-    /// The world spec.
+    /// The world family, if the run trains on more than one world.
+    pub fn family(&self) -> Option<&WorldFamily> {
+        self.family.as_ref().map(|f| f.family())
+    }
+
+    /// The world spec (of a family: its largest robot's world).
     pub fn spec(&self) -> &WorldSpec {
         &self.spec
     }
@@ -265,7 +280,8 @@ impl Trainer {
         self.params
     }
 
-    /// The world of the current episode (for IGAPS, of the current stage).
+    /// The world of the current episode (for IGAPS, of the current stage; of
+    /// a family, the last one drawn).
     pub fn world(&self) -> &World {
         &self.world
     }
@@ -314,6 +330,10 @@ impl Trainer {
     }
 
     fn episode(&mut self) -> Progress {
+        if let Some(f) = &mut self.family {
+            f.draw(&mut self.world, &mut self.rng);
+            f.load_baselines(states_mut(&mut self.learner));
+        }
         let summary = match &mut self.learner {
             Learner::Gaps(l) => self.world.run_episode(l, &mut self.rng, &mut ()),
             Learner::Dgaps(l) => {
@@ -323,6 +343,9 @@ impl Trainer {
             }
             Learner::Q(l) => self.world.run_episode(l, &mut self.rng, &mut ()),
         };
+        if let Some(f) = &mut self.family {
+            f.store_baselines(states_mut(&mut self.learner));
+        }
         let modules = self.world.len();
         self.actions += modules as u64 * summary.turns as u64;
         self.rewards.push(summary.reward);
@@ -382,6 +405,9 @@ impl Trainer {
             g.block_means.clear();
             // The world was built once in `new`, so this cannot fail.
             self.world = self.spec.build(Some(modules)).expect("stage world");
+            if let Some(f) = &mut self.family {
+                f.rebuild(&mut self.world, Some(modules)).expect("stage worlds");
+            }
             if let Learner::Gaps(l) = &mut self.learner {
                 l.next_stage(c.stage_restart == StageRestart::Schedules, c.stage_soften);
             }
@@ -459,7 +485,10 @@ impl Trainer {
             tau: self.current_tau(),
             mask: self.config.mask,
             kind,
-            modules: self.world.len(),
+            modules: match (&self.family, &self.igaps) {
+                (Some(f), None) => f.family().max_modules(),
+                _ => self.world.len(),
+            },
             tables,
             trained_in: Some(crate::policy_file::TrainedIn {
                 motion: self.spec.config.motion,
@@ -517,6 +546,11 @@ impl Trainer {
             stages: self.stages().to_vec(),
             finished: self.is_finished(),
             learner_states: self.learner_states(),
+            family: self.family.as_ref().map(|f| FamilyCheckpoint {
+                worlds: f.family().clone(),
+                current: f.current(),
+                baselines: f.baseline_bits(),
+            }),
         }
     }
 
@@ -534,6 +568,9 @@ impl Trainer {
         }
         if &c.spec != spec {
             return Err(bad("it was made for another world"));
+        }
+        if c.family.is_some() {
+            return Err(bad("it was made for a family of worlds (resume it with its family)"));
         }
         if !same_config(config, &c.config) {
             return Err(bad("it was made with another learning configuration"));
@@ -623,10 +660,14 @@ impl Trainer {
         Ok(t)
     }
 
-    /// Continues a run from a checkpoint with the spec and config stored in it.
+    /// Continues a run from a checkpoint with the spec (or family) and config stored in it.
     pub fn from_checkpoint(checkpoint: Checkpoint) -> Result<Trainer, LearnError> {
-        let spec = checkpoint.spec.clone();
         let config = checkpoint.config.clone();
+        if let Some(f) = &checkpoint.family {
+            let family = f.worlds.clone();
+            return Trainer::resume_family(&family, &config, checkpoint);
+        }
+        let spec = checkpoint.spec.clone();
         Trainer::resume(&spec, &config, checkpoint)
     }
 

@@ -4,7 +4,7 @@
 //! The summary is built by `modlearn_learn::TrainSummary`, as the CLI builds
 //! `summary.json`; tests/test_cli_equality.py checks that both agree.
 
-use crate::setup::{Resolved, WorldOpts};
+use crate::setup::{Family, WorldOpts};
 use modlearn_learn::{
     Algo, Credit, EvalMode, Exploration, Init, LastStage, LearnConfig, LearnOverrides, Mask, Normalize, PolicyFile,
     Preset, SeedRun, StageEnd, StageRestart, TrainSummary, Trainer, mean_std,
@@ -40,6 +40,7 @@ pub struct LearnOpts {
     pub normalize: Option<String>,
     pub share_reward: Option<u32>,
     pub share_params: Option<f64>,
+
     pub stage_min_episodes: Option<u64>,
     pub stage_end: Option<String>,
     pub stage_restart: Option<String>,
@@ -54,6 +55,7 @@ pub struct LearnOpts {
     /// The text of the policy file of `init = "policy:FILE"` (the Python
     /// side reads the file).
     pub init_policy_json: Option<String>,
+    pub baseline_scope: Option<String>,
 }
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
@@ -86,6 +88,7 @@ impl LearnOpts {
             normalize: parse::<Normalize>(&self.normalize)?,
             share_reward: self.share_reward,
             share_params: self.share_params,
+            baseline_scope: parse(&self.baseline_scope)?,
             epsilon: self.epsilon,
             gamma: self.gamma,
             q_alpha: self.q_alpha,
@@ -119,14 +122,18 @@ impl LearnOpts {
 /// One seed, in blocks of `W` episodes as the CLI (so that a stop request is
 /// seen at a block boundary); the results do not depend on the blocking.
 fn run_seed(
-    resolved: &Resolved,
+    world: &Family,
     learn: &LearnConfig,
     start: Option<&PolicyFile>,
     episodes: u64,
     seed: u64,
     stop: &AtomicBool,
 ) -> Result<Option<SeedRun>, String> {
-    let mut trainer = Trainer::new_from_policy(&resolved.spec, learn, seed, start).map_err(|e| e.to_string())?;
+    let trainer = match &world.family {
+        Some(f) => Trainer::new_family_from_policy(f, learn, seed, start),
+        None => Trainer::new_from_policy(&world.home.spec, learn, seed, start),
+    };
+    let mut trainer = trainer.map_err(|e| e.to_string())?;
     let block = learn.convergence.block.max(1) as u64;
     let actions_before = trainer.actions();
     let mut compute = 0.0;
@@ -149,8 +156,9 @@ fn run_seed(
     Ok(Some(SeedRun::of(&trainer, compute, speed)))
 }
 
-fn summary_json(resolved: &Resolved, learn: &LearnConfig, episodes: u64, runs: &[SeedRun]) -> serde_json::Value {
-    serde_json::to_value(TrainSummary::new(&resolved.spec, learn, episodes, runs)).expect("a summary is plain data")
+fn summary_json(world: &Family, learn: &LearnConfig, episodes: u64, runs: &[SeedRun]) -> serde_json::Value {
+    let summary = TrainSummary::new(&world.home.spec, learn, episodes, runs).with_family(world.family.as_ref());
+    serde_json::to_value(summary).expect("a summary is plain data")
 }
 
 /// Runs `work` with the GIL released on a helper thread while this thread
@@ -187,11 +195,14 @@ fn detached<T: Send>(py: Python<'_>, stop: &AtomicBool, work: impl FnOnce() -> T
 }
 
 /// Trains as `modlearn train` does and returns summary.json's text, plus each
-/// seed's reward history and policy (JSON) when asked.
+/// seed's reward history and policy (JSON) when asked. `scenarios` and
+/// `sizes` make a world family (none: the one world of `world`).
 #[allow(clippy::too_many_arguments)]
 pub fn train(
     py: Python<'_>,
     world: WorldOpts,
+    scenarios: Vec<(String, String)>,
+    sizes: Option<Vec<usize>>,
     learn: LearnOpts,
     episodes: u64,
     seeds: Vec<u64>,
@@ -205,8 +216,9 @@ pub fn train(
     if seeds.is_empty() {
         return Err(PyValueError::new_err("no seeds"));
     }
-    let resolved = world.resolve()?;
-    resolved.spec.build(None).map_err(value_error)?;
+    let scenarios = if scenarios.is_empty() { world.scenario.iter().cloned().collect() } else { scenarios };
+    let resolved = world.resolve_family(&scenarios, sizes.as_deref())?;
+    resolved.home.spec.build(None).map_err(value_error)?;
     let start = match (&learn.init_policy_json, &learn.init) {
         (Some(json), _) => {
             let p: PolicyFile = serde_json::from_str(json)
@@ -218,12 +230,18 @@ pub fn train(
         }
         _ => None,
     };
-    let learn = learn.resolve(resolved.shape.len(), resolved.config.turns)?;
+    let home = &resolved.home;
+    let learn = learn.resolve(home.shape.len(), home.config.turns)?;
     if let Some(p) = &start {
-        modlearn_learn::start_from_policy(p, learn.algo, resolved.spec.modules(), resolved.spec.config.observation)
+        modlearn_learn::start_from_policy(p, learn.algo, home.spec.modules(), home.spec.config.observation)
             .map_err(value_error)?;
     }
-    crate::limits::check_train(&resolved.spec, &learn, episodes, seeds.len(), threads)?;
+    if let Some(f) = &resolved.family {
+        // Builds every world, and refuses what a family cannot do (IGAPS over sizes).
+        let check = LearnConfig { init: Init::Zero, ..learn.clone() };
+        Trainer::new_family(f, &check, 0).map_err(value_error)?;
+    }
+    crate::limits::check_train(&home.spec, &learn, episodes, seeds.len(), threads)?;
     let stop = AtomicBool::new(false);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(value_error)?;
     let outcomes = detached(py, &stop, || {

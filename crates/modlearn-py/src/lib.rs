@@ -27,8 +27,9 @@ use setup::WorldOpts;
     preset=None, baseline=None, alpha_decay=None, tau_start=None, tau_episodes=None, normalize=None,
     share_reward=None, share_params=None, stage_min_episodes=None, stage_end=None, stage_restart=None,
     last_stage=None, stage_soften=None, credit=None, tau_end=None, tau_end_start=None, tau_end_episodes=None,
-    init=None, init_strength=None, init_policy_json=None,
-    modules=None, turns=None, motion=None, order=None, observation=None, ground=None, timing=None, scenario=None))]
+    init=None, init_strength=None, init_policy_json=None, baseline_scope=None,
+    modules=None, turns=None, motion=None, order=None, observation=None, ground=None, timing=None, scenario=None,
+    scenarios=None, sizes=None, sizes_text=None))]
 #[allow(clippy::too_many_arguments)]
 fn train(
     py: Python<'_>,
@@ -68,6 +69,7 @@ fn train(
     init: Option<String>,
     init_strength: Option<f64>,
     init_policy_json: Option<String>,
+    baseline_scope: Option<String>,
     modules: Option<usize>,
     turns: Option<u32>,
     motion: Option<String>,
@@ -76,8 +78,19 @@ fn train(
     ground: Option<String>,
     timing: Option<String>,
     scenario: Option<(String, String)>,
+    scenarios: Option<Vec<(String, String)>>,
+    sizes: Option<Vec<usize>>,
+    sizes_text: Option<String>,
 ) -> PyResult<String> {
     let world = WorldOpts { modules, turns, motion, order, observation, ground, timing, scenario };
+    let sizes = match (sizes, sizes_text) {
+        (Some(s), _) => {
+            let text = s.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(",");
+            Some(modlearn_learn::parse_sizes(&text).map_err(pyo3::exceptions::PyValueError::new_err)?)
+        }
+        (None, Some(t)) => Some(modlearn_learn::parse_sizes(&t).map_err(pyo3::exceptions::PyValueError::new_err)?),
+        (None, None) => None,
+    };
     let learn = LearnOpts {
         algo,
         alpha,
@@ -110,8 +123,20 @@ fn train(
         init,
         init_strength,
         init_policy_json,
+        baseline_scope,
     };
-    learn::train(py, world, learn, episodes, seeds, threads, with_rewards, with_policy)
+    learn::train(
+        py,
+        world,
+        scenarios.unwrap_or_default(),
+        sizes,
+        learn,
+        episodes,
+        seeds,
+        threads,
+        with_rewards,
+        with_policy,
+    )
 }
 
 /// `modlearn.run`'s core: returns `(json, trace)`.

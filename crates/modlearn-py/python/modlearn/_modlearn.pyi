@@ -165,6 +165,7 @@ def train(
     init: Optional[str] = None,
     init_strength: Optional[float] = None,
     init_policy_json: Optional[str] = None,
+    baseline_scope: Optional[str] = None,
     modules: Optional[int] = None,
     turns: Optional[int] = None,
     motion: Optional[str] = None,
@@ -173,8 +174,12 @@ def train(
     ground: Optional[str] = None,
     timing: Optional[str] = None,
     scenario: Optional[_Scenario] = None,
+    scenarios: Optional[List[_Scenario]] = None,
+    sizes: Optional[List[int]] = None,
+    sizes_text: Optional[str] = None,
 ) -> str:
-    """summary.json's text."""
+    """summary.json's text; ``scenarios`` and ``sizes`` / ``sizes_text``
+    (``"4..25"``) make a world family."""
 
 def run(
     *,
