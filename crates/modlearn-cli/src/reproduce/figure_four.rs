@@ -5,6 +5,7 @@
 
 use super::context::{Ctx, csv_num, fmt_num, stage_reward, thousands, world_spec};
 use super::figure_three::Ladders;
+use super::generalists::size_family;
 use super::table_one::best;
 use crate::output::mean_std;
 use crate::plot::{Plot, Series};
@@ -40,6 +41,8 @@ pub(super) struct FigureFour {
     pub learned: Curve,
     /// The θ learned at `from` modules, run unchanged at `from` and every larger size.
     pub transfer: Curve,
+    /// The size generalist, trained over flat ground with 4 to `from` modules, at every size.
+    pub generalist: Curve,
     /// The size whose θ starts the larger robots' learners.
     pub from: usize,
 }
@@ -140,11 +143,16 @@ pub(super) fn run(ctx: &mut Ctx, nine: &[SeedRun], seeds: u64) -> Result<FigureF
     let larger: Vec<usize> = all.iter().copied().filter(|&n| n >= from && per_size.contains_key(&n)).collect();
     let source_policies: Vec<PolicyFile> = sources.into_iter().map(|(_, pol)| pol).collect();
     let transfer = policy_curve(ctx, &format!("gaps-best-{from}-unchanged"), &larger, &|_| source_policies.clone())?;
+    let members = size_family(&format!("4..{from}"))?;
+    let name = format!("fig4-size-generalist-4-to-{from}");
+    let runs = ctx.train_family(&name, &members, &best(Algo::Gaps, p.episodes), seeds, p.episodes)?;
+    let general: Vec<PolicyFile> = runs.iter().filter_map(|r| r.policy.clone()).collect();
+    let generalist = policy_curve(ctx, &format!("size-generalist-4-to-{from}"), &all, &|_| general.clone())?;
     let trained: Vec<usize> = per_size.keys().copied().collect();
     let learned = policy_curve(ctx, "gaps-best-same-size", &trained, &|n| {
         per_size[&n].iter().filter_map(|r| r.policy.clone()).collect()
     })?;
-    Ok(FigureFour { per_size, fast: fast?, learned, transfer, from })
+    Ok(FigureFour { per_size, fast: fast?, learned, transfer, generalist, from })
 }
 
 /// Figure 4's data, plot and paragraph; `ten` is the paper's 10-module policy curve.
@@ -162,10 +170,11 @@ pub(super) fn section(ctx: &Ctx, fig: &FigureFour, ladders: &Ladders) -> Result<
     let from = fig.from;
     let big = sizes(ctx).last().copied().unwrap_or(p.largest);
     let ten = policy_curve(ctx, "igaps-policy-of-10", &ten_at, &|_| ladders.ten.clone())?;
-    let curves: [(&str, &Curve); 6] = [
+    let curves: [(&str, &Curve); 7] = [
         ("hand_fast", &fig.fast),
         ("gaps_best_same_size", &fig.learned),
         ("gaps_best_transfer", &fig.transfer),
+        ("size_generalist", &fig.generalist),
         ("igaps_stage", &igaps),
         ("igaps_best_stage", &igaps_best),
         ("igaps_policy10", &ten),
@@ -194,6 +203,7 @@ pub(super) fn section(ctx: &Ctx, fig: &FigureFour, ladders: &Ladders) -> Result<
                 Series { name: "hand-fast".into(), points: points(&fig.fast) },
                 Series { name: "GAPS best, learned at each size".into(), points: points(&fig.learned) },
                 Series { name: format!("GAPS best of {from} modules, unchanged"), points: points(&fig.transfer) },
+                Series { name: format!("size generalist (4–{from} modules)"), points: points(&fig.generalist) },
                 Series { name: "IGAPS (each stage)".into(), points: points(&igaps) },
                 Series { name: "IGAPS best (each stage)".into(), points: points(&igaps_best) },
                 Series { name: "IGAPS policy of 10 modules".into(), points: points(&ten) },
@@ -210,7 +220,8 @@ pub(super) fn section(ctx: &Ctx, fig: &FigureFour, ladders: &Ladders) -> Result<
          size, from θ = 0 at {} modules and from the θ the same seed learned at {from} modules at {} modules ({} \
          episodes up to 9 modules, above that the same {} module decisions, so {} episodes at {} modules; a \
          warm-started run goes on at the sharpened temperature its start ended at, without the temperature \
-         schedules of a run from θ = 0); the {from}-module θ run unchanged at every larger size; each IGAPS stage of Figure 3 (mean of its last {window} episodes); and the paper's IGAPS \
+         schedules of a run from θ = 0); the {from}-module θ run unchanged at every larger size; the size generalist (one policy per seed trained over \
+         flat ground with 4–{from} modules, the robot drawn anew each episode, as many episodes as at 9 modules); each IGAPS stage of Figure 3 (mean of its last {window} episodes); and the paper's IGAPS \
          policy of the 10-module stage run unchanged at 4–{} modules. Fixed policies are evaluated over {} episodes \
          (above 9 modules, the same module decisions). Data: `data/fig4_reward_vs_modules.csv`.\n\n\
          ![Figure 4](plots/fig4_reward_vs_modules.png)\n\n{}\n\n{}\n\n",
@@ -239,7 +250,7 @@ fn list<'a>(xs: impl Iterator<Item = &'a usize>) -> String {
 /// The per-size learner against hand-fast, one row per trained size.
 fn size_table(fig: &FigureFour) -> String {
     let mut md = format!(
-        "| modules | hand-fast | GAPS best, learned at that size (± std over seeds) | ratio | its θ of {} modules, unchanged | ratio |\n|---|---|---|---|---|---|\n",
+        "| modules | hand-fast | GAPS best, learned at that size (± std over seeds) | ratio | its θ of {} modules, unchanged | ratio | size generalist | ratio |\n|---|---|---|---|---|---|---|---|\n",
         fig.from
     );
     for (&n, &(lm, ls)) in &fig.learned {
@@ -247,7 +258,7 @@ fn size_table(fig: &FigureFour) -> String {
         let seeds = fig.per_size.get(&n).map_or(0, Vec::len);
         let _ = writeln!(
             md,
-            "| {} | {} | {} ± {} ({seeds} seeds) | {} | {} | {} |",
+            "| {} | {} | {} ± {} ({seeds} seeds) | {} | {} | {} | {} | {} |",
             thousands(n as u64),
             fmt_num(fm, 1),
             fmt_num(lm, 1),
@@ -255,6 +266,8 @@ fn size_table(fig: &FigureFour) -> String {
             fmt_num(lm / fm, 2),
             fig.transfer.get(&n).map_or("–".to_string(), |t| format!("{} ± {}", fmt_num(t.0, 1), fmt_num(t.1, 1))),
             fig.transfer.get(&n).map_or("–".to_string(), |t| fmt_num(t.0 / fm, 2)),
+            fig.generalist.get(&n).map_or("–".to_string(), |t| format!("{} ± {}", fmt_num(t.0, 1), fmt_num(t.1, 1))),
+            fig.generalist.get(&n).map_or("–".to_string(), |t| fmt_num(t.0 / fm, 2)),
         );
     }
     md
@@ -269,10 +282,23 @@ fn describe(fig: &FigureFour, igaps: &Curve, largest: usize) -> String {
     let best_of = |n: &usize| at(&fig.learned, *n).max(at(&fig.transfer, *n));
     let either = fig.learned.keys().filter(|n| best_of(n) >= at(&fig.fast, **n)).count();
     let ratio = at(igaps, 9) / at(&fig.fast, 9);
+    let general_wins: Vec<String> = fig
+        .generalist
+        .iter()
+        .filter(|(n, g)| fig.learned.contains_key(n) && g.0 >= at(&fig.fast, **n))
+        .map(|(n, _)| thousands(*n as u64))
+        .collect();
+    let general = format!(
+        "The size generalist, one policy trained over flat ground with 4–{} modules, matches or beats hand-fast at {} of those sizes{}, and keeps {}% of hand-fast's reward at 9 modules.",
+        fig.from,
+        general_wins.len(),
+        if general_wins.is_empty() { String::new() } else { format!(" ({})", general_wins.join(", ")) },
+        fmt_num(100.0 * at(&fig.generalist, 9) / at(&fig.fast, 9), 0),
+    );
     format!(
         "From {first} to {} modules hand-fast's reward goes from {} to {}: {} The `best` GAPS learned at each size \
          matches or beats hand-fast at {wins} of the {} sizes it was trained at; with the {}-module θ run unchanged \
-         counted too, at {either}. At 9 modules the paper's IGAPS stage \
+         counted too, at {either}. {general} At 9 modules the paper's IGAPS stage \
          reaches {}% of hand-fast's reward (stages run to {largest} modules), {} the paper, where the best \
          hand-designed policy did only as well as the learned one.",
         thousands(last as u64),

@@ -11,6 +11,7 @@ mod context;
 mod figure_four;
 mod figure_three;
 mod figure_two;
+mod generalists;
 mod obstacles;
 mod rule_tables;
 mod sensitivity;
@@ -180,7 +181,7 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
     body.push_str(&figure_three::section(ctx, &ladders)?);
     let _ = writeln!(body, "## Figure 4 — reward against robot size\n");
     body.push_str(&figure_four::section(ctx, &fig4, &ladders)?);
-    body.push_str(&obstacles::section(ctx, &obstacles)?);
+    body.push_str(&obstacles::section(ctx, &obstacles, learner_stats(&free.gaps_best).reward_mean)?);
     body.push_str(&rule_tables::section(ctx, &free)?);
     body.push_str(&sliding::section(ctx, &sliding, &fig2_sliding)?);
 

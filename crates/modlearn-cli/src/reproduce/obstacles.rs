@@ -3,6 +3,7 @@
 //! course; and hand-fast on it.
 
 use super::context::{Ctx, LearnerStats, block_curve, csv_num, csv_text, fmt_int, fmt_num, learner_stats, thousands};
+use super::generalists::{WorldScore, course_family, gait_scores, generated, policy_scores};
 use super::table_one::best;
 use crate::output::{mean_std, write_atomic};
 use crate::plot::{Plot, Series};
@@ -10,7 +11,7 @@ use crate::train::SeedRun;
 use anyhow::Result;
 use modlearn_gaits::Gait;
 use modlearn_learn::{Algo, LearnConfig, PolicyFile, ShapeSpec, WorldSpec};
-use modlearn_sim::{ObservationMode, Pos, Scenario, WorldConfig, percent_of_t};
+use modlearn_sim::{CourseKind, ObservationMode, Pos, Scenario, WorldConfig, percent_of_t};
 use plotters::chart::SeriesLabelPosition;
 use std::fmt::Write as _;
 
@@ -23,12 +24,25 @@ observation = ternary
 .......#......##......##...#...##......##...#...##.....#...
 ";
 
+/// The terrain generalist: trained on generated courses and flat ground,
+/// evaluated with the course specialist and hand-fast on held-out worlds.
+pub(super) struct Terrain {
+    pub worlds: usize,
+    pub runs: Vec<SeedRun>,
+    /// Per held-out world: the generalist, the course specialist, hand-fast.
+    pub rows: Vec<(WorldScore, WorldScore, WorldScore)>,
+    /// How many of `rows` are the held-out step courses 1–2 high (they come first).
+    pub steps: usize,
+    pub episodes: usize,
+}
+
 pub(super) struct Obstacles {
     pub from_zero: Vec<SeedRun>,
     pub pretrained: Vec<SeedRun>,
     pub warm: Vec<SeedRun>,
     pub best: Vec<SeedRun>,
     pub fast: Vec<f64>,
+    pub terrain: Terrain,
 }
 
 pub(super) fn run(ctx: &mut Ctx, seeds: u64) -> Result<Obstacles> {
@@ -52,10 +66,119 @@ pub(super) fn run(ctx: &mut Ctx, seeds: u64) -> Result<Obstacles> {
     let warm = ctx.train_from("obstacles-warm-start", &with, &learn, &starts, k, what)?;
     let best = ctx.train("obstacles-best-from-zero", &with, &best(Algo::Gaps, k), seeds, k)?;
     let fast = ctx.gait_rewards_on("eval-hand-fast-obstacle-course", Gait::HandFast, &with)?;
-    Ok(Obstacles { from_zero, pretrained, warm, best, fast })
+    let terrain = terrain(ctx, seeds, &best)?;
+    Ok(Obstacles { from_zero, pretrained, warm, best, fast, terrain })
 }
 
-pub(super) fn section(ctx: &Ctx, o: &Obstacles) -> Result<String> {
+/// The training family: steps 1–2 high (4), up to 3 high (2), irregular,
+/// overhang, ramps (2 each) and flat ground (4 copies: a quarter of the
+/// episodes). The held-out worlds: steps 1–2 high and a mixed set (steps up
+/// to 3 high, irregular, overhang), all from seeds never trained on, then
+/// the report's course and flat ground.
+fn terrain(ctx: &mut Ctx, seeds: u64, specialist: &[SeedRun]) -> Result<Terrain> {
+    let p = ctx.profile;
+    let mut train = generated(CourseKind::Steps, (1, 2), &[1, 2, 3, 4])?;
+    train.extend(generated(CourseKind::Steps, (1, 3), &[5, 6])?);
+    for kind in [CourseKind::Irregular, CourseKind::Overhang, CourseKind::Ramps] {
+        train.extend(generated(kind, (1, 2), &[1, 2])?);
+    }
+    train.extend(generated(CourseKind::Flat, (1, 2), &[1, 2, 3, 4])?);
+    let mut held = generated(CourseKind::Steps, (1, 2), &[101, 102, 103, 104])?;
+    let steps = held.len();
+    held.extend(generated(CourseKind::Steps, (1, 3), &[201, 202])?);
+    held.extend(generated(CourseKind::Irregular, (1, 2), &[301, 302])?);
+    held.extend(generated(CourseKind::Overhang, (1, 2), &[401, 402])?);
+    held.push(("report-course".to_string(), OBSTACLE_COURSE.to_string()));
+    held.push(("flat-ground".to_string(), generated(CourseKind::Flat, (1, 2), &[100])?.remove(0).1));
+    let train = course_family(ctx, "train", &train)?;
+    let held = course_family(ctx, "held-out", &held)?;
+    let runs = ctx.train_family(
+        "terrain-generalist",
+        &train,
+        &best(Algo::Gaps, p.obstacle_episodes),
+        seeds,
+        p.obstacle_episodes,
+    )?;
+    ctx.announce("section V.C: the terrain generalist, the course specialist and hand-fast on held-out worlds");
+    let episodes = (p.eval_episodes / 5).max(20);
+    let policies = |runs: &[SeedRun]| runs.iter().filter_map(|r| r.policy.clone()).collect::<Vec<PolicyFile>>();
+    let general = policy_scores(&held, &policies(&runs), episodes)?;
+    let special = policy_scores(&held, &policies(specialist), episodes)?;
+    let fast = gait_scores(&held, Gait::HandFast, episodes)?;
+    let rows = general.into_iter().zip(special).zip(fast).map(|((g, s), f)| (g, s, f)).collect();
+    Ok(Terrain { worlds: train.len(), runs, rows, steps, episodes })
+}
+
+/// The terrain generalist's table and verdicts; `flat_best` is GAPS best's
+/// final reward on flat ground (Table I).
+fn terrain_section(ctx: &Ctx, t: &Terrain, flat_best: f64) -> Result<String> {
+    let mut csv = String::from("world,generalist_mean,generalist_std,specialist_mean,specialist_std,hand_fast_mean\n");
+    let mut md = String::from(
+        "| held-out world | terrain generalist (± std over seeds) | report-course specialist | hand-fast |\n|---|---|---|---|\n",
+    );
+    for (g, s, f) in &t.rows {
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{}",
+            csv_text(&g.label),
+            csv_num(g.mean),
+            csv_num(g.std),
+            csv_num(s.mean),
+            csv_num(s.std),
+            csv_num(f.mean)
+        );
+        let _ = writeln!(
+            md,
+            "| {} | {} ± {} | {} ± {} | {} |",
+            g.label,
+            fmt_num(g.mean, 1),
+            fmt_num(g.std, 1),
+            fmt_num(s.mean, 1),
+            fmt_num(s.std, 1),
+            fmt_num(f.mean, 1)
+        );
+    }
+    ctx.write_data("sectionVC_generalisation.csv", &csv)?;
+    let bar = 0.75 * flat_best;
+    let steps = &t.rows[..t.steps];
+    let above = steps.iter().filter(|r| r.0.mean >= bar).count();
+    let mixed = &t.rows[t.steps..t.steps + 6];
+    let g_mixed = mixed.iter().map(|r| r.0.mean).sum::<f64>() / mixed.len() as f64;
+    let f_mixed = mixed.iter().map(|r| r.2.mean).sum::<f64>() / mixed.len() as f64;
+    let course = &t.rows[t.rows.len() - 2];
+    let flat = &t.rows[t.rows.len() - 1];
+    let g = learner_stats(&t.runs);
+    Ok(format!(
+        "**A terrain generalist.** One GAPS best policy per seed trained over {} generated worlds (steps 1–2 and up \
+         to 3 high, irregular steps, overhangs, ramps, and flat ground as a quarter of the draws; `configs/courses/train/`, \
+         `configs/terrain-generalist.toml`; final training reward {} ± {}), then evaluated with the course specialist \
+         above (GAPS best trained on the report's course alone) and hand-fast on worlds made from seeds never trained \
+         on (`configs/courses/held-out/`), {} episodes each. Data: `data/sectionVC_generalisation.csv`.\n\n{md}\n\
+         On the held-out step courses 1–2 high the generalist reaches {} to {}; {above} of {} reach 75% of GAPS best's \
+         {} on flat ground ({}). Over the mixed held-out set it averages {} against hand-fast's {} ({}×). On the \
+         report's course, which it never saw, it reaches {} against the specialist's {}; on flat ground {} ({}% of GAPS \
+         best's {} there).\n\n",
+        t.worlds,
+        fmt_num(g.reward_mean, 1),
+        fmt_num(g.reward_std, 1),
+        t.episodes,
+        fmt_num(steps.iter().map(|r| r.0.mean).fold(f64::INFINITY, f64::min), 1),
+        fmt_num(steps.iter().map(|r| r.0.mean).fold(f64::NEG_INFINITY, f64::max), 1),
+        steps.len(),
+        fmt_num(flat_best, 1),
+        fmt_num(bar, 1),
+        fmt_num(g_mixed, 1),
+        fmt_num(f_mixed, 1),
+        fmt_num(g_mixed / f_mixed, 2),
+        fmt_num(course.0.mean, 1),
+        fmt_num(course.1.mean, 1),
+        fmt_num(flat.0.mean, 1),
+        fmt_num(100.0 * flat.0.mean / flat_best, 0),
+        fmt_num(flat_best, 1),
+    ))
+}
+
+pub(super) fn section(ctx: &Ctx, o: &Obstacles, flat_best: f64) -> Result<String> {
     let p = ctx.profile;
     let mut csv = String::from(
         "condition,seeds,converged,episodes_to_convergence_mean,episodes_to_convergence_std,mean_reward,std_reward,percent_of_t\n",
@@ -124,9 +247,10 @@ pub(super) fn section(ctx: &Ctx, o: &Obstacles) -> Result<String> {
         "## Section V.C — obstacles\n\n\
          Paper: learning obstacle-free locomotion first and then adding obstacles \"does not work well\". Ours: the \
          course in `configs/obstacle-course.txt` (steps of height 1 and 2), ternary observations, {} episodes per \
-         phase, {seeds} seeds.\n\n{md}\n{}\n\n![Section V.C](plots/sectionVC_obstacles.png)\n\n",
+         phase, {seeds} seeds.\n\n{md}\n{}\n\n![Section V.C](plots/sectionVC_obstacles.png)\n\n{}",
         thousands(p.obstacle_episodes),
         verdict(&learner_stats(&o.from_zero), &learner_stats(&o.warm), &learner_stats(&o.best), fm),
+        terrain_section(ctx, &o.terrain, flat_best)?,
     ))
 }
 
