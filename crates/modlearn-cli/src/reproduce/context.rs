@@ -61,7 +61,19 @@ impl Ctx {
     ) -> Result<Vec<SeedRun>> {
         self.announce(&format!("{name}: {} × {seeds} seeds × up to {episodes} episodes", learn.algo));
         // The config says threads = 0 (all cores): the thread count never changes a result.
-        let mut cfg = ResolvedTrain::of(spec, learn, (1..=seeds).collect(), episodes, 0)?;
+        let cfg = ResolvedTrain::of(spec, learn, (1..=seeds).collect(), episodes, 0)?;
+        self.run_resolved(name, cfg, seeds, episodes)
+    }
+
+    /// Writes the resolved run's config as `name`, trains it on this
+    /// report's threads, and writes its curve.
+    pub fn run_resolved(
+        &mut self,
+        name: &str,
+        mut cfg: ResolvedTrain,
+        seeds: u64,
+        episodes: u64,
+    ) -> Result<Vec<SeedRun>> {
         self.write_config(name, &cfg)?;
         cfg.run.threads = self.threads;
         let bar = progress_bar(episodes * seeds, self.quiet);

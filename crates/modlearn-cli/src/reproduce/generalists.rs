@@ -6,8 +6,8 @@ use super::context::Ctx;
 use crate::family::{Member, relative_to, world_family};
 use crate::output::{mean_std, write_atomic};
 use crate::setup::{WorldArgs, parse_sizes_arg};
-use crate::train::{ResolvedTrain, SeedRun, curve_csv, progress_bar, train_seeds};
-use anyhow::{Context, Result};
+use crate::train::{ResolvedTrain, SeedRun};
+use anyhow::Result;
 use modlearn_gaits::Gait;
 use modlearn_learn::{EvalMode, LearnConfig, PolicyFile};
 use modlearn_sim::{CourseKind, CourseOptions, ObservationMode, generate_course};
@@ -75,15 +75,8 @@ impl Ctx {
             members.len()
         ));
         let family = world_family(members)?;
-        let mut cfg = ResolvedTrain::of_family(&family, learn, (1..=seeds).collect(), episodes, 0)?;
-        self.write_config(name, &cfg)?;
-        cfg.run.threads = self.threads;
-        let bar = progress_bar(episodes * seeds, self.quiet);
-        let runs = train_seeds(&cfg, None, bar, None)?.context("interrupted")?;
-        let all: Vec<&SeedRun> = runs.iter().collect();
-        let block = cfg.learn.convergence.block;
-        write_atomic(&self.out.join("curves").join(format!("{name}.csv")), curve_csv(&all, block).as_bytes())?;
-        Ok(runs)
+        let cfg = ResolvedTrain::of_family(&family, learn, (1..=seeds).collect(), episodes, 0)?;
+        self.run_resolved(name, cfg, seeds, episodes)
     }
 }
 

@@ -141,7 +141,7 @@ pub fn main(args: ReproduceArgs) -> Result<()> {
         profile,
         quiet: args.quiet,
         step: 0,
-        steps: 64 + profile.zero_sizes.iter().filter(|&&n| n != 9).count() + profile.warm_sizes.len(),
+        steps: 67 + profile.zero_sizes.iter().filter(|&&n| n != 9).count() + profile.warm_sizes.len(),
         started: Instant::now(),
         threads: args.threads,
     };
