@@ -273,6 +273,28 @@ fn size_table(fig: &FigureFour) -> String {
     md
 }
 
+/// The summary's line: the per-size learner and the size generalist against hand-fast.
+pub(super) fn headline(fig: &FigureFour) -> String {
+    let at = |c: &Curve, n: usize| c.get(&n).map_or(f64::NAN, |x| x.0);
+    let ratios: Vec<String> = fig
+        .learned
+        .keys()
+        .map(|&n| format!("{}× at {}", fmt_num(at(&fig.learned, n) / at(&fig.fast, n), 2), thousands(n as u64)))
+        .collect();
+    let general: Vec<String> = fig
+        .learned
+        .keys()
+        .map(|&n| format!("{}× at {}", fmt_num(at(&fig.generalist, n) / at(&fig.fast, n), 2), thousands(n as u64)))
+        .collect();
+    format!(
+        "Against hand-fast by robot size (Figure 4), GAPS best learned at each size: {}; the size generalist \
+         (4–{} modules): {}.",
+        ratios.join(", "),
+        fig.from,
+        general.join(", ")
+    )
+}
+
 fn describe(fig: &FigureFour, igaps: &Curve, largest: usize) -> String {
     let at = |c: &Curve, n: usize| c.get(&n).map_or(f64::NAN, |x| x.0);
     let first = *fig.fast.keys().next().unwrap_or(&4);

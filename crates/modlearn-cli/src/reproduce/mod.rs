@@ -187,6 +187,13 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
 
     let mut report = header(ctx);
     report.push_str(&summary(&free, &sliding));
+    let _ = writeln!(
+        report,
+        "- {}\n- {}\n- {}\n",
+        sensitivity::headline(&sensitivity),
+        figure_four::headline(&fig4),
+        obstacles::headline(&obstacles)
+    );
     report.push_str(&body);
     Ok(report)
 }
@@ -202,7 +209,7 @@ fn header(ctx: &Ctx) -> String {
          Made by `modlearn reproduce --profile {}` at commit `{}` in {:.0} s of wall time on this machine ({threads} \
          thread{}). Every number below except the paper's was computed in that run; a rerun with the same profile \
          gives the same numbers at any thread count (only wall times differ). CSV files are in `data/` and `curves/`, \
-         plots in `plots/`, the resolved configuration of every experiment in `configs/`.\n\n\
+         plots in `plots/`, the resolved configuration of every experiment in `configs/`.{}\n\n\
          ## How our model stands in for the paper's\n\n\
          The paper does not state its episode length, learning rate, temperature or the exact motion rules. We use \
          SPEC v2: `T = 50` turns (the paper's rewards, 37.7 = 94%, imply an achievable reward of about 40, so its `T` \
@@ -217,6 +224,13 @@ fn header(ctx: &Ctx) -> String {
         git_commit(&ctx.out),
         wall,
         if threads == 1 { "" } else { "s" },
+        if p.name == "quick" {
+            " **This is the quick profile: a smoke test of the pipeline, with too few seeds and episodes for any \
+             claim (most learners have not converged); the published numbers are the full profile's, in \
+             `docs/results/`.**"
+        } else {
+            ""
+        },
         defaults.alpha,
         defaults.tau,
     )
@@ -253,7 +267,7 @@ fn summary(free: &TableOne, sliding: &TableOne) -> String {
     );
     let _ = writeln!(
         s,
-        "- `sliding`: hand-fast {}, GAPS best {} ({}×).\n",
+        "- `sliding`: hand-fast {}, GAPS best {} ({}×).",
         fmt_num(sfast, 1),
         fmt_num(sb.reward_mean, 1),
         fmt_num(sb.reward_mean / sfast, 3)

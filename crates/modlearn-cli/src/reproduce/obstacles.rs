@@ -254,6 +254,22 @@ pub(super) fn section(ctx: &Ctx, o: &Obstacles, flat_best: f64) -> Result<String
     ))
 }
 
+/// The summary's line: the `best` preset on the course and the terrain generalist on held-out courses.
+pub(super) fn headline(o: &Obstacles) -> String {
+    let (fast, _) = mean_std(&o.fast);
+    let best = learner_stats(&o.best).reward_mean;
+    let t = &o.terrain;
+    let mixed = &t.rows[t.steps..t.steps + 6];
+    let g = mixed.iter().map(|r| r.0.mean).sum::<f64>() / mixed.len() as f64;
+    let f = mixed.iter().map(|r| r.2.mean).sum::<f64>() / mixed.len() as f64;
+    format!(
+        "On the obstacle course (section V.C) GAPS best reaches {}× hand-fast; a terrain generalist trained on \
+         generated courses reaches {}× hand-fast on a mixed set of courses it never saw.",
+        fmt_num(best / fast, 2),
+        fmt_num(g / f, 2)
+    )
+}
+
 fn rows(o: &Obstacles) -> [(&'static str, &[SeedRun]); 4] {
     [
         ("GAPS with obstacles from θ = 0", &o.from_zero),

@@ -262,6 +262,23 @@ fn verdict(who: &str, outcomes: &[Outcome], paper: f64) -> String {
 }
 
 /// The most a factor moves the mean: `(factor, spread in points of % of T)`, largest first.
+/// The summary's line: what moves the paper's GAPS most, and its closest reproduction.
+pub(super) fn headline(s: &Sensitivity) -> String {
+    let moved = movers(&s.gaps);
+    let top: Vec<String> = moved.iter().take(2).map(|(f, d)| format!("{f} ({} points of T)", fmt_num(*d, 1))).collect();
+    let Some(c) = closest(&s.gaps, 94.0) else { return String::new() };
+    format!(
+        "Of the choices the paper leaves unstated, {} move the paper's GAPS most; its closest setting to Table I's 94% \
+         of T is {} = {} at {}% ({} seeds), so {}.",
+        top.join(" and "),
+        c.setting.factor,
+        c.setting.level,
+        fmt_num(c.percent(), 1),
+        c.runs.len(),
+        if (c.percent() - 94.0).abs() <= 5.0 { "that setting reproduces Table I" } else { "none reproduces Table I" },
+    )
+}
+
 fn movers(outcomes: &[Outcome]) -> Vec<(&'static str, f64)> {
     let mut out: Vec<(&'static str, f64)> = Vec::new();
     for o in outcomes {
