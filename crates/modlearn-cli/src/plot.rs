@@ -125,7 +125,7 @@ where
             let integer_x = plot.series.iter().flat_map(|s| s.points.iter()).all(|p| p.0.fract() == 0.0);
             chart
                 .configure_mesh()
-                .x_label_formatter(&|x: &f64| if integer_x { format!("{x:.0}") } else { format!("{x}") })
+                .x_label_formatter(&|x: &f64| x_label(*x, integer_x, plot.log_x))
                 .x_desc(plot.x_label)
                 .y_desc(plot.y_label)
                 .label_style(("sans-serif", 14))
@@ -169,4 +169,32 @@ where
     }
     root.present().map_err(err)?;
     Ok(())
+}
+
+/// An x tick's label. On a log axis only 1, 2 and 5 times a power of ten are
+/// labelled (every decade's nine ticks would overlap); labels never show
+/// the binary rounding of a tick (0.0020000001).
+fn x_label(x: f64, integer: bool, log: bool) -> String {
+    if log && x > 0.0 {
+        let mantissa = x / 10f64.powf(x.log10().floor());
+        if ![1.0, 2.0, 5.0, 10.0].iter().any(|m| (mantissa - m).abs() < 1e-6 * m) {
+            return String::new();
+        }
+    }
+    if integer { format!("{x:.0}") } else { format!("{}", (x * 1e9).round() / 1e9) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::x_label;
+
+    #[test]
+    fn log_axes_label_one_two_five() {
+        assert_eq!(x_label(0.002, false, true), "0.002");
+        assert_eq!(x_label(0.0020000000001, false, true), "0.002");
+        assert_eq!(x_label(0.03, false, true), "");
+        assert_eq!(x_label(50.0, true, true), "50");
+        assert_eq!(x_label(7.0, true, true), "");
+        assert_eq!(x_label(7.0, true, false), "7");
+    }
 }
