@@ -33,9 +33,9 @@ use table_one::TableOne;
 /// How much to run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum ProfileName {
-    /// Fewer seeds and episodes, the same pipeline and report (about a minute on 2 cores)
+    /// Fewer seeds and episodes, the same pipeline and report (10–30 s on 2 cores)
     Quick,
-    /// The published numbers in docs/results: 20 seeds for Table I, 10 for the rest (about 15 minutes on 2 cores)
+    /// The published numbers in docs/results: 20 seeds for Table I, 10 for the rest (about 7 minutes on 2 cores)
     Full,
 }
 
