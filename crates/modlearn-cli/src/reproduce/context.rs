@@ -249,6 +249,26 @@ impl LearnerStats {
     }
 }
 
+/// Episodes to convergence by the online rule that ends an IGAPS stage
+/// (the start of the first plateau of `K` blocks, SPEC section 9's
+/// parameters), so that a run from θ = 0 and an IGAPS stage are measured
+/// alike: `(seeds with a plateau, mean, std)`.
+pub(super) fn online_convergence(runs: &[SeedRun], turns: u32) -> (usize, f64, f64) {
+    let params = modlearn_learn::ConvergenceParams::for_turns(turns);
+    let (w, k) = (params.block, params.plateau_blocks);
+    let firsts: Vec<f64> = runs
+        .iter()
+        .filter_map(|r| {
+            let b = modlearn_learn::block_means(&r.rewards, w);
+            (0..(b.len() + 1).saturating_sub(k))
+                .find(|&i| modlearn_learn::is_plateau(&b[i..i + k], params.epsilon))
+                .map(|i| (i * w) as f64)
+        })
+        .collect();
+    let (m, s) = mean_std(&firsts);
+    (firsts.len(), m, s)
+}
+
 /// Per-stage statistics of IGAPS runs: `(converged, conv mean, conv std, cumulative mean, cumulative std)`.
 pub(super) fn stage_stats(runs: &[SeedRun], modules: usize) -> (usize, f64, f64, f64, f64) {
     let stages: Vec<_> = runs.iter().filter_map(|r| r.stages.iter().find(|s| s.modules == modules)).collect();

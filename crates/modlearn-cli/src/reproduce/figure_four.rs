@@ -24,9 +24,9 @@ type Curve = BTreeMap<usize, (f64, f64)>;
 
 /// The per-size learner's episode budget: the 9-module run's, or above 9
 /// modules the same number of module decisions (a larger robot's episode
-/// gives every shared rule more samples), in whole blocks of 100.
+/// gives every shared rule more samples), rounded up to whole blocks of 100.
 pub(super) fn episodes_at(episodes: u64, modules: usize) -> u64 {
-    if modules <= 9 { episodes } else { (episodes * 9 / modules as u64 / 100 * 100).max(100) }
+    if modules <= 9 { episodes } else { (episodes * 9).div_ceil(modules as u64 * 100) * 100 }
 }
 
 /// Evaluation episodes at a size: the profile's, or fewer above 9 modules
@@ -218,12 +218,12 @@ pub(super) fn section(ctx: &Ctx, fig: &FigureFour, ladders: &Ladders) -> Result<
         "Paper: rewards decrease with size because locomotion over a substrate of peers takes longer; the best \
          hand-designed policy does only as well as the learned one. Ours: hand-fast; the `best` GAPS learned at each \
          size, from θ = 0 at {} modules and from the θ the same seed learned at {from} modules at {} modules ({} \
-         episodes up to 9 modules, above that the same {} module decisions, so {} episodes at {} modules; a \
+         episodes up to 9 modules, above that the same {} module decisions, rounded up to whole blocks of 100 episodes, so {} episodes at {} modules; a \
          warm-started run goes on at the sharpened temperature its start ended at, without the temperature \
          schedules of a run from θ = 0); the {from}-module θ run unchanged at every larger size; the size generalist (one policy per seed trained over \
          flat ground with 4–{from} modules, the robot drawn anew each episode, as many episodes as at 9 modules); each IGAPS stage of Figure 3 (mean of its last {window} episodes); and the paper's IGAPS \
          policy of the 10-module stage run unchanged at 4–{} modules. Fixed policies are evaluated over {} episodes \
-         (above 9 modules, the same module decisions). Data: `data/fig4_reward_vs_modules.csv`.\n\n\
+         (above 9 modules, the same module decisions, at least 50 episodes). Data: `data/fig4_reward_vs_modules.csv`.\n\n\
          ![Figure 4](plots/fig4_reward_vs_modules.png)\n\n{}\n\n{}\n\n",
         list(p.zero_sizes.iter()),
         list(p.warm_sizes.iter()),

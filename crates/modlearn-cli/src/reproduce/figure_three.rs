@@ -2,13 +2,13 @@
 //! the ladder 2, 3, …, largest, for the paper's IGAPS and for the `best`
 //! preset. The ladders also give Figure 4 its per-stage rewards.
 
-use super::context::{Ctx, csv_num, fmt_int, mean_of, stage_stats, world_spec};
+use super::context::{Ctx, csv_num, fmt_int, fmt_num, mean_of, stage_reward, stage_stats, world_spec};
 use super::table_one::best;
 use crate::plot::{Plot, Series};
 use crate::train::SeedRun;
-use anyhow::Result;
+use anyhow::{Context, Result};
 use modlearn_learn::{Algo, LastStage, LearnConfig, PolicyFile, Trainer};
-use modlearn_sim::MotionModel;
+use modlearn_sim::{MotionModel, percent_of_t};
 use plotters::chart::SeriesLabelPosition;
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -47,8 +47,8 @@ pub(super) fn run(ctx: &mut Ctx, seeds: u64) -> Result<Ladders> {
         .par_iter()
         .map(|run| {
             let mut t = Trainer::new(&spec, &learn, run.seed)?;
-            let stop = run.stages.iter().find(|s| s.modules == 10).map(|s| s.start_episode + s.episodes).unwrap_or(0);
-            t.run_until(stop, |_| {});
+            let stage = run.stages.iter().find(|s| s.modules == 10).context("the ladder has no 10-module stage")?;
+            t.run_until(stage.start_episode + stage.episodes, |_| {});
             Ok(t.policy())
         })
         .collect();
@@ -60,26 +60,35 @@ fn stage_points(runs: &[SeedRun], largest: usize) -> Vec<(f64, f64, f64)> {
     (2..=largest).map(|n| (n as f64, stage_stats(runs, n).1, stage_stats(runs, n).2)).collect()
 }
 
-/// The sentence on one ladder: small stages against large ones.
+/// The sentence on one ladder: small stages against large ones (the paper's
+/// claim is for robots as large as the 8-cell neighbourhood and larger), with
+/// the reward the large stages end at, since a stage that stops at once on a
+/// poor plateau "converges" fast without learning.
 fn describe(who: &str, runs: &[SeedRun], largest: usize) -> String {
     let pts = stage_points(runs, largest);
-    let small = mean_of(pts.iter().filter(|x| x.0 < 9.0).map(|x| x.1));
-    let large = mean_of(pts.iter().filter(|x| x.0 >= 9.0).map(|x| x.1));
+    let small = mean_of(pts.iter().filter(|x| x.0 < 8.0).map(|x| x.1));
+    let large = mean_of(pts.iter().filter(|x| x.0 >= 8.0).map(|x| x.1));
+    let rewards: Vec<f64> =
+        (8..=largest).flat_map(|n| runs.iter().filter_map(move |r| stage_reward(r, n, 1000))).collect();
+    let reward = percent_of_t(mean_of(rewards.into_iter()), 50);
     let conv: usize = (2..=largest).map(|n| stage_stats(runs, n).0).sum();
     let total = (largest - 1) * runs.len();
     let trend = if !(small.is_finite() && large.is_finite()) {
         "too few stages converged to compare small robots with large ones".to_string()
-    } else if large <= small {
-        "as in the paper, convergence stays low once the robot outgrows the neighbourhood".to_string()
+    } else if large > small {
+        "unlike the paper, the stages do not get cheaper once the robot is as large as the neighbourhood".to_string()
+    } else if reward < 50.0 {
+        "the large stages end sooner, but on poor plateaus: they stop learning rather than learn fast, so this is not the paper's finding".to_string()
     } else {
-        "unlike the paper, the stages do not get cheaper once the robot outgrows the neighbourhood".to_string()
+        "as in the paper, convergence stays low once the robot is as large as the neighbourhood".to_string()
     };
     format!(
-        "{who} ({} seeds): stages of 2–8 modules converged after {} episodes on average, stages of 9–{largest} after \
-         {}; {}; {trend}.",
+        "{who} ({} seeds): stages of 2–7 modules converged after {} episodes on average, stages of 8–{largest} after \
+         {}, ending at {}% of T (mean of each stage's last 1,000 episodes); {}; {trend}.",
         runs.len(),
         fmt_int(small),
         fmt_int(large),
+        fmt_num(reward, 0),
         match total - conv {
             0 => format!("all {total} stages ended on a plateau"),
             n if n == total => format!("none of the {total} stages ended on a plateau: all ran to their budget"),

@@ -2,7 +2,7 @@
 //! each size against the IGAPS stage of that size, for the paper's
 //! algorithms and for the `best` presets.
 
-use super::context::{Ctx, csv_num, fmt_num, learner_stats, mean_of, stage_stats, world_spec};
+use super::context::{Ctx, csv_num, fmt_num, online_convergence, stage_stats, world_spec};
 use super::table_one::{SCHEDULE, TableOne, best};
 use crate::plot::{Plot, Series};
 use crate::train::SeedRun;
@@ -42,20 +42,19 @@ fn pair(ctx: &mut Ctx, f: &Family, motion: MotionModel, seeds: u64, csv: &mut St
             trained = ctx.train(&format!("{}-{n}", f.name), &spec, &f.learn, seeds, ctx.profile.small_episodes)?;
             &trained[..]
         };
-        let s = learner_stats(runs);
+        let (zc, zm, zs) = online_convergence(runs, 50);
         let (ic, im, is, _, _) = stage_stats(f.igaps, n);
         let _ = writeln!(
             csv,
-            "{},{n},{},{},{},{},{ic},{},{}",
+            "{},{n},{zc},{},{},{},{ic},{},{}",
             f.name,
-            s.converged,
-            s.seeds,
-            csv_num(s.conv_mean),
-            csv_num(s.conv_std),
+            runs.len(),
+            csv_num(zm),
+            csv_num(zs),
             csv_num(im),
             csv_num(is)
         );
-        out.zero.push((n as f64, s.conv_mean, s.conv_std));
+        out.zero.push((n as f64, zm, zs));
         out.incremental.push((n as f64, im, is));
     }
     Ok(out)
@@ -63,14 +62,16 @@ fn pair(ctx: &mut Ctx, f: &Family, motion: MotionModel, seeds: u64, csv: &mut St
 
 /// The sentence comparing the incremental stages with learning from zero.
 fn compare(who: &str, p: &Pair) -> String {
+    // The first stage (2 modules) is GAPS from θ = 0 itself: the same run on both sides.
     let both: Vec<(f64, f64, f64)> = p
         .zero
         .iter()
         .zip(&p.incremental)
+        .skip(1)
         .filter(|(z, i)| z.1.is_finite() && i.1.is_finite())
         .map(|(z, i)| (z.0, z.1, i.1))
         .collect();
-    let missing: Vec<String> = p.zero.iter().filter(|z| !z.1.is_finite()).map(|z| format!("{}", z.0)).collect();
+    let missing: Vec<String> = p.zero.iter().skip(1).filter(|z| !z.1.is_finite()).map(|z| format!("{}", z.0)).collect();
     let missing = if missing.is_empty() {
         String::new()
     } else {
@@ -80,13 +81,17 @@ fn compare(who: &str, p: &Pair) -> String {
         return format!("{who}: at no size did both converge, so there is nothing to compare.{missing}");
     }
     let faster = both.iter().filter(|b| b.2 < b.1).count();
-    let ratio = mean_of(both.iter().map(|b| b.1 / b.2.max(1.0)));
+    // The ratio of total episodes, so that one size does not dominate as a mean of ratios would.
+    let ratio = both.iter().map(|b| b.1).sum::<f64>() / both.iter().map(|b| b.2.max(1.0)).sum::<f64>();
+    let overall = if ratio >= 1.0 {
+        format!("{}× fewer episodes in all", fmt_num(ratio, 1))
+    } else {
+        format!("{}× more episodes in all", fmt_num(1.0 / ratio, 1))
+    };
     format!(
-        "{who}: where both converged ({} of {} sizes), the incremental stage needed fewer episodes than learning \
-         from zero at {faster} (on average {}× fewer).{missing}",
+        "{who}: of the {} sizes after the first where both converged, the incremental stage needed fewer episodes \
+         than learning from zero at {faster} ({overall}).{missing}",
         both.len(),
-        SCHEDULE.len(),
-        fmt_num(ratio, 1),
     )
 }
 
@@ -108,12 +113,13 @@ pub(super) fn run(ctx: &mut Ctx, table: &TableOne, seeds: u64) -> Result<String>
     };
     let better = pair(ctx, &better, motion, seeds, &mut csv)?;
     ctx.write_data(&format!("fig2_convergence_vs_modules_{tag}.csv"), &csv)?;
-    let agrees =
-        |p: &Pair| p.zero.iter().zip(&p.incremental).all(|(z, i)| z.1.is_finite() && i.1.is_finite() && i.1 < z.1);
+    let agrees = |p: &Pair| {
+        p.zero.iter().zip(&p.incremental).skip(1).all(|(z, i)| z.1.is_finite() && i.1.is_finite() && i.1 < z.1)
+    };
     let verdict = if agrees(&paper) {
-        "The paper's algorithms agree with its claim at every size."
+        "The paper's algorithms agree with its claim at every size after the first."
     } else {
-        "The paper's algorithms do not agree with its claim at every size."
+        "The paper's algorithms do not agree with its claim at every size after the first."
     };
     crate::plot::write(
         &Plot {
@@ -133,8 +139,10 @@ pub(super) fn run(ctx: &mut Ctx, table: &TableOne, seeds: u64) -> Result<String>
         &ctx.plot(&format!("fig2_convergence_vs_modules_{tag}")),
     )?;
     Ok(format!(
-        "{} {} {verdict} Error bars are one standard deviation over converged seeds; a size where no seed converged \
-         has no point. Data: `data/fig2_convergence_vs_modules_{tag}.csv`.\n\n\
+        "Both sides are measured by the online rule that ends an IGAPS stage (the start of the first plateau of 10 \
+         blocks of 100 episodes within ±2% of T), over the seeds that reached one; the 2-module stage is GAPS from \
+         θ = 0 itself, so it is left out of the comparison. {} {} {verdict} Error bars are one standard deviation \
+         over converged seeds; a size where no seed converged has no point. Data: `data/fig2_convergence_vs_modules_{tag}.csv`.\n\n\
          ![Figure 2, {tag}](plots/fig2_convergence_vs_modules_{tag}.png)\n",
         compare("The paper's GAPS and IGAPS", &paper),
         compare("The `best` presets", &better),

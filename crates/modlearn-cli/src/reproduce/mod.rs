@@ -162,7 +162,8 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
     let fig2 = figure_two::run(ctx, &free, p.seeds)?;
     let ladders = figure_three::run(ctx, p.figure_seeds)?;
     let fig4 = figure_four::run(ctx, &free.gaps_best, p.figure_seeds)?;
-    let obstacles = obstacles::run(ctx, p.figure_seeds)?;
+    let obstacles =
+        obstacles::run(ctx, p.figure_seeds, &free.gaps_best[..(p.figure_seeds as usize).min(free.gaps_best.len())])?;
     let sliding = table_one::run(ctx, MotionModel::Sliding, p.figure_seeds)?;
     let fig2_sliding = figure_two::run(ctx, &sliding, p.figure_seeds)?;
 
@@ -181,7 +182,7 @@ fn run_all(ctx: &mut Ctx) -> Result<String> {
     body.push_str(&figure_three::section(ctx, &ladders)?);
     let _ = writeln!(body, "## Figure 4 — reward against robot size\n");
     body.push_str(&figure_four::section(ctx, &fig4, &ladders)?);
-    body.push_str(&obstacles::section(ctx, &obstacles, learner_stats(&free.gaps_best).reward_mean)?);
+    body.push_str(&obstacles::section(ctx, &obstacles)?);
     body.push_str(&rule_tables::section(ctx, &free)?);
     body.push_str(&sliding::section(ctx, &sliding, &fig2_sliding)?);
 

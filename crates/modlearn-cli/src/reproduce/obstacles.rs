@@ -2,8 +2,9 @@
 //! against learning without obstacles first; the `best` preset learning the
 //! course; and hand-fast on it.
 
-use super::context::{Ctx, LearnerStats, block_curve, csv_num, csv_text, fmt_int, fmt_num, learner_stats, thousands};
+use super::context::{Ctx, block_curve, csv_num, csv_text, final_rewards, fmt_int, fmt_num, learner_stats, thousands};
 use super::generalists::{WorldScore, course_family, gait_scores, generated, policy_scores};
+use super::statistics::{how_sure, improvement};
 use super::table_one::best;
 use crate::output::{mean_std, write_atomic};
 use crate::plot::{Plot, Series};
@@ -33,6 +34,12 @@ pub(super) struct Terrain {
     pub rows: Vec<(WorldScore, WorldScore, WorldScore)>,
     /// How many of `rows` are the held-out step courses 1–2 high (they come first).
     pub steps: usize,
+    /// The rows of the mixed held-out set, the report's course and flat ground.
+    pub mixed: std::ops::Range<usize>,
+    pub course: usize,
+    pub flat: usize,
+    /// GAPS best of Table I (flat ground, binary) evaluated as the generalist is: mean and std over seeds.
+    pub flat_specialist: (f64, f64),
     pub episodes: usize,
 }
 
@@ -45,7 +52,7 @@ pub(super) struct Obstacles {
     pub terrain: Terrain,
 }
 
-pub(super) fn run(ctx: &mut Ctx, seeds: u64) -> Result<Obstacles> {
+pub(super) fn run(ctx: &mut Ctx, seeds: u64, flat: &[SeedRun]) -> Result<Obstacles> {
     let p = ctx.profile;
     let sc = Scenario::parse("obstacle-course", OBSTACLE_COURSE)?;
     write_atomic(&ctx.out.join("configs").join("obstacle-course.txt"), OBSTACLE_COURSE.as_bytes())?;
@@ -66,7 +73,7 @@ pub(super) fn run(ctx: &mut Ctx, seeds: u64) -> Result<Obstacles> {
     let warm = ctx.train_from("obstacles-warm-start", &with, &learn, &starts, k, what)?;
     let best = ctx.train("obstacles-best-from-zero", &with, &best(Algo::Gaps, k), seeds, k)?;
     let fast = ctx.gait_rewards_on("eval-hand-fast-obstacle-course", Gait::HandFast, &with)?;
-    let terrain = terrain(ctx, seeds, &best)?;
+    let terrain = terrain(ctx, seeds, &best, flat)?;
     Ok(Obstacles { from_zero, pretrained, warm, best, fast, terrain })
 }
 
@@ -75,7 +82,7 @@ pub(super) fn run(ctx: &mut Ctx, seeds: u64) -> Result<Obstacles> {
 /// episodes). The held-out worlds: steps 1–2 high and a mixed set (steps up
 /// to 3 high, irregular, overhang), all from seeds never trained on, then
 /// the report's course and flat ground.
-fn terrain(ctx: &mut Ctx, seeds: u64, specialist: &[SeedRun]) -> Result<Terrain> {
+fn terrain(ctx: &mut Ctx, seeds: u64, specialist: &[SeedRun], flat: &[SeedRun]) -> Result<Terrain> {
     let p = ctx.profile;
     let mut train = generated(CourseKind::Steps, (1, 2), &[1, 2, 3, 4])?;
     train.extend(generated(CourseKind::Steps, (1, 3), &[5, 6])?);
@@ -88,8 +95,10 @@ fn terrain(ctx: &mut Ctx, seeds: u64, specialist: &[SeedRun]) -> Result<Terrain>
     held.extend(generated(CourseKind::Steps, (1, 3), &[201, 202])?);
     held.extend(generated(CourseKind::Irregular, (1, 2), &[301, 302])?);
     held.extend(generated(CourseKind::Overhang, (1, 2), &[401, 402])?);
+    let mixed = steps..held.len();
     held.push(("report-course".to_string(), OBSTACLE_COURSE.to_string()));
     held.push(("flat-ground".to_string(), generated(CourseKind::Flat, (1, 2), &[100])?.remove(0).1));
+    let (course, flat_row) = (held.len() - 2, held.len() - 1);
     let train = course_family(ctx, "train", &train)?;
     let held = course_family(ctx, "held-out", &held)?;
     let runs = ctx.train_family(
@@ -106,12 +115,18 @@ fn terrain(ctx: &mut Ctx, seeds: u64, specialist: &[SeedRun]) -> Result<Terrain>
     let special = policy_scores(&held, &policies(specialist), episodes)?;
     let fast = gait_scores(&held, Gait::HandFast, episodes)?;
     let rows = general.into_iter().zip(special).zip(fast).map(|((g, s), f)| (g, s, f)).collect();
-    Ok(Terrain { worlds: train.len(), runs, rows, steps, episodes })
+    let flat_policies = policies(flat);
+    let refs: Vec<&PolicyFile> = flat_policies.iter().collect();
+    let spec = super::context::world_spec(modlearn_sim::MotionModel::Free, 9, 50);
+    ctx.write_eval_config("eval-gaps-best-free-9-flat", "the GAPS best policies of Table I", &spec, 7, episodes)?;
+    let flat_specialist = mean_std(&ctx.policy_means_for(&refs, &spec, 7, episodes)?);
+    Ok(Terrain { worlds: train.len(), runs, rows, steps, mixed, course, flat: flat_row, flat_specialist, episodes })
 }
 
 /// The terrain generalist's table and verdicts; `flat_best` is GAPS best's
 /// final reward on flat ground (Table I).
-fn terrain_section(ctx: &Ctx, t: &Terrain, flat_best: f64) -> Result<String> {
+fn terrain_section(ctx: &Ctx, t: &Terrain) -> Result<String> {
+    let flat_best = t.flat_specialist.0;
     let mut csv = String::from("world,generalist_mean,generalist_std,specialist_mean,specialist_std,hand_fast_mean\n");
     let mut md = String::from(
         "| held-out world | terrain generalist (± std over seeds) | report-course specialist | hand-fast |\n|---|---|---|---|\n",
@@ -142,11 +157,11 @@ fn terrain_section(ctx: &Ctx, t: &Terrain, flat_best: f64) -> Result<String> {
     let bar = 0.75 * flat_best;
     let steps = &t.rows[..t.steps];
     let above = steps.iter().filter(|r| r.0.mean >= bar).count();
-    let mixed = &t.rows[t.steps..t.steps + 6];
+    let mixed = &t.rows[t.mixed.clone()];
     let g_mixed = mixed.iter().map(|r| r.0.mean).sum::<f64>() / mixed.len() as f64;
     let f_mixed = mixed.iter().map(|r| r.2.mean).sum::<f64>() / mixed.len() as f64;
-    let course = &t.rows[t.rows.len() - 2];
-    let flat = &t.rows[t.rows.len() - 1];
+    let course = &t.rows[t.course];
+    let flat = &t.rows[t.flat];
     let g = learner_stats(&t.runs);
     Ok(format!(
         "**A terrain generalist.** One GAPS best policy per seed trained over {} generated worlds (steps 1–2 and up \
@@ -154,10 +169,10 @@ fn terrain_section(ctx: &Ctx, t: &Terrain, flat_best: f64) -> Result<String> {
          `configs/terrain-generalist.toml`; final training reward {} ± {}), then evaluated with the course specialist \
          above (GAPS best trained on the report's course alone) and hand-fast on worlds made from seeds never trained \
          on (`configs/courses/held-out/`), {} episodes each. Data: `data/sectionVC_generalisation.csv`.\n\n{md}\n\
-         On the held-out step courses 1–2 high the generalist reaches {} to {}; {above} of {} reach 75% of GAPS best's \
-         {} on flat ground ({}). Over the mixed held-out set it averages {} against hand-fast's {} ({}×). On the \
-         report's course, which it never saw, it reaches {} against the specialist's {}; on flat ground {} ({}% of GAPS \
-         best's {} there).\n\n",
+         On the held-out step courses 1–2 high the generalist reaches {} to {}; {above} of {} reach 75% ({}) of the \
+         flat-ground specialist's {} (GAPS best of Table I, evaluated on flat ground as the generalist is). Over the mixed held-out set it averages {} against hand-fast's {} ({}×). On the \
+         report's course, which it never saw, it reaches {} against the specialist's {}; on flat ground {} ({}% of the \
+         flat-ground specialist's {}).\n\n",
         t.worlds,
         fmt_num(g.reward_mean, 1),
         fmt_num(g.reward_std, 1),
@@ -165,8 +180,8 @@ fn terrain_section(ctx: &Ctx, t: &Terrain, flat_best: f64) -> Result<String> {
         fmt_num(steps.iter().map(|r| r.0.mean).fold(f64::INFINITY, f64::min), 1),
         fmt_num(steps.iter().map(|r| r.0.mean).fold(f64::NEG_INFINITY, f64::max), 1),
         steps.len(),
-        fmt_num(flat_best, 1),
         fmt_num(bar, 1),
+        fmt_num(flat_best, 1),
         fmt_num(g_mixed, 1),
         fmt_num(f_mixed, 1),
         fmt_num(g_mixed / f_mixed, 2),
@@ -178,7 +193,7 @@ fn terrain_section(ctx: &Ctx, t: &Terrain, flat_best: f64) -> Result<String> {
     ))
 }
 
-pub(super) fn section(ctx: &Ctx, o: &Obstacles, flat_best: f64) -> Result<String> {
+pub(super) fn section(ctx: &Ctx, o: &Obstacles) -> Result<String> {
     let p = ctx.profile;
     let mut csv = String::from(
         "condition,seeds,converged,episodes_to_convergence_mean,episodes_to_convergence_std,mean_reward,std_reward,percent_of_t\n",
@@ -249,8 +264,8 @@ pub(super) fn section(ctx: &Ctx, o: &Obstacles, flat_best: f64) -> Result<String
          course in `configs/obstacle-course.txt` (steps of height 1 and 2), ternary observations, {} episodes per \
          phase, {seeds} seeds.\n\n{md}\n{}\n\n![Section V.C](plots/sectionVC_obstacles.png)\n\n{}",
         thousands(p.obstacle_episodes),
-        verdict(&learner_stats(&o.from_zero), &learner_stats(&o.warm), &learner_stats(&o.best), fm),
-        terrain_section(ctx, &o.terrain, flat_best)?,
+        verdict(o, fm),
+        terrain_section(ctx, &o.terrain)?,
     ))
 }
 
@@ -259,7 +274,7 @@ pub(super) fn headline(o: &Obstacles) -> String {
     let (fast, _) = mean_std(&o.fast);
     let best = learner_stats(&o.best).reward_mean;
     let t = &o.terrain;
-    let mixed = &t.rows[t.steps..t.steps + 6];
+    let mixed = &t.rows[t.mixed.clone()];
     let g = mixed.iter().map(|r| r.0.mean).sum::<f64>() / mixed.len() as f64;
     let f = mixed.iter().map(|r| r.2.mean).sum::<f64>() / mixed.len() as f64;
     format!(
@@ -279,22 +294,26 @@ fn rows(o: &Obstacles) -> [(&'static str, &[SeedRun]); 4] {
     ]
 }
 
-fn verdict(zero: &LearnerStats, warm: &LearnerStats, best: &LearnerStats, fast: f64) -> String {
-    let eps = 0.02 * 50.0;
-    let (w, z) = (warm.reward_mean, zero.reward_mean);
-    let naive = if w < z - eps {
+fn verdict(o: &Obstacles, fast: f64) -> String {
+    let (zero, warm, best) = (learner_stats(&o.from_zero), learner_stats(&o.warm), learner_stats(&o.best));
+    let (p, lo, hi) = improvement(&final_rewards(&o.warm), &final_rewards(&o.from_zero));
+    let naive = if hi < 0.5 {
         "As in the paper, the naive incremental approach does not work well: it is worse than learning with obstacles from the start."
-    } else if w > z + eps {
+    } else if lo > 0.5 {
         "Unlike the paper, the obstacle-free start helps here."
     } else {
-        "The two are within ε of each other: the obstacle-free start neither helps nor hurts here, where the paper found it did not work well."
+        "The runs cannot tell the two apart: the obstacle-free start neither clearly helps nor clearly hurts here, where the paper found it did not work well."
     };
     format!(
-        "Starting from the obstacle-free θ ends at {} against {} from θ = 0 (difference {}; ε = {eps}). {naive} \
-         The `best` preset learning the course ends at {} ({}× hand-fast's {} on it).",
-        fmt_num(w, 1),
-        fmt_num(z, 1),
-        fmt_num(w - z, 1),
+        "Starting from the obstacle-free θ ends at {} against {} from θ = 0 (P(warm start > from zero) = {} [{}, {}]: {}; \
+         the warm start also had the pre-training's episodes before its own). {naive} The `best` preset learning the \
+         course ends at {} ({}× hand-fast's {} on it).",
+        fmt_num(warm.reward_mean, 1),
+        fmt_num(zero.reward_mean, 1),
+        fmt_num(p, 2),
+        fmt_num(lo, 2),
+        fmt_num(hi, 2),
+        how_sure(lo, hi),
         fmt_num(best.reward_mean, 1),
         fmt_num(best.reward_mean / fast, 2),
         fmt_num(fast, 1),

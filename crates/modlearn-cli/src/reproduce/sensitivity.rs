@@ -234,7 +234,11 @@ const CSV_HEADER: &str = "algo,factor,level,seeds,converged,episodes_to_converge
 /// The closest setting to a paper number (in % of T), and whether it is
 /// within 5 points of it.
 fn closest(outcomes: &[Outcome], paper: f64) -> Option<&Outcome> {
-    outcomes.iter().min_by(|a, b| (a.percent() - paper).abs().total_cmp(&(b.percent() - paper).abs()))
+    // θ's start is not a choice the paper leaves open (it starts at 0).
+    outcomes
+        .iter()
+        .filter(|o| o.setting.factor != "init")
+        .min_by(|a, b| (a.percent() - paper).abs().total_cmp(&(b.percent() - paper).abs()))
 }
 
 fn verdict(who: &str, outcomes: &[Outcome], paper: f64) -> String {
@@ -245,8 +249,8 @@ fn verdict(who: &str, outcomes: &[Outcome], paper: f64) -> String {
         .max_by(|a, b| a.1.total_cmp(&b.1));
     let reproduced = (c.percent() - paper).abs() <= 5.0;
     format!(
-        "{who}: the closest setting to the paper's {paper:.0}% of T is {} = {} at {}% (mean over {} seeds), so {}. \
-         The best single seed of any setting reached {}%{}.",
+        "{who}: the closest setting to the paper's {paper:.0}% of T (θ's start aside) is {} = {} at {}% (mean over {} \
+         seeds, within the budget above), so {}. The best single seed of any setting reached {}%{}.",
         c.setting.factor,
         c.setting.level,
         fmt_num(c.percent(), 1),
@@ -269,7 +273,7 @@ pub(super) fn headline(s: &Sensitivity) -> String {
     let Some(c) = closest(&s.gaps, 94.0) else { return String::new() };
     format!(
         "Of the choices the paper leaves unstated, {} move the paper's GAPS most; its closest setting to Table I's 94% \
-         of T is {} = {} at {}% ({} seeds), so {}.",
+         of T is {} = {} at {}% ({} seeds, within the section's budget), so {}.",
         top.join(" and "),
         c.setting.factor,
         c.setting.level,
@@ -282,7 +286,7 @@ pub(super) fn headline(s: &Sensitivity) -> String {
 fn movers(outcomes: &[Outcome]) -> Vec<(&'static str, f64)> {
     let mut out: Vec<(&'static str, f64)> = Vec::new();
     for o in outcomes {
-        if o.setting.factor == "combined" || out.iter().any(|x| x.0 == o.setting.factor) {
+        if matches!(o.setting.factor, "combined" | "init") || out.iter().any(|x| x.0 == o.setting.factor) {
             continue;
         }
         let ps: Vec<f64> =

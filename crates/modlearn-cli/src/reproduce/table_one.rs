@@ -3,7 +3,8 @@
 //! `best` presets, trained on the same seeds for the same episodes.
 
 use super::context::{
-    Ctx, LearnerStats, csv_num, csv_text, final_rewards, fmt_int, fmt_num, learner_stats, stage_stats, world_spec,
+    Ctx, LearnerStats, csv_num, csv_text, final_rewards, fmt_int, fmt_num, learner_stats, online_convergence,
+    stage_stats, world_spec,
 };
 use super::statistics::{Scores, how_sure, improvement};
 use crate::output::mean_std;
@@ -150,6 +151,10 @@ pub(super) fn markdown(t: &TableOne, with_paper: bool) -> (String, String) {
             table.row("IGAPS (6 → 9 stage alone)", ["90", "80", "37.6 (94%)"], Some(stage), rm, rs);
         }
     }
+    table.md.push_str(
+        "\nFor the two gaits, ± is the standard deviation over the evaluation episodes; for the learners, over seeds \
+         (the paper's IGAPS may run its five stages for up to 5 × the stage budget in all, more than the other learners' episodes).\n",
+    );
     (table.md, table.csv)
 }
 
@@ -290,14 +295,16 @@ pub(super) fn agreement(t: &TableOne) -> String {
             pct(fast)
         )
     };
-    let igaps = if stage9.0 == 0 || g.converged == 0 {
+    // Both by the online rule that ends an IGAPS stage, so that the rule is not the difference.
+    let zero = online_convergence(&t.gaps, t.turns);
+    let igaps = if stage9.0 == 0 || zero.0 == 0 {
         "The paper's last IGAPS stage (6 → 9) and GAPS from θ = 0 cannot be compared on convergence: one of them converged in no seed.".to_string()
     } else {
         format!(
-            "The paper's last IGAPS stage (6 → 9) converged after {} episodes on average against {} for GAPS from θ = 0, {} (the paper: 90 against 10,000).",
+            "The paper's last IGAPS stage (6 → 9) reached its first plateau after {} episodes on average against {} for GAPS from θ = 0 by the same online rule, {} (the paper: 90 against 10,000; the table's GAPS column uses SPEC's whole-run rule).",
             fmt_int(stage9.1),
-            fmt_int(g.conv_mean),
-            if stage9.1 < g.conv_mean { "faster, as in the paper" } else { "not faster, unlike the paper" }
+            fmt_int(zero.1),
+            if stage9.1 < zero.1 { "faster, as in the paper" } else { "not faster, unlike the paper" }
         )
     };
     let close = if g.reward_mean >= 0.9 * fast {
