@@ -68,8 +68,9 @@ fn deterministic(name: &str, world: &World) -> Result<Deterministic> {
 }
 
 /// A policy's analysis defaults to the world it was trained in (as `eval`
-/// does): its observation mode, motion, `T`, decision timing, and for
-/// per-module tables its robot size. Returns what the policy set, for the
+/// does): its observation mode, motion, `T`, decision timing and robot size
+/// (a shared table runs at any size, but the one it learned at is the one a
+/// user means unless `--modules` says otherwise). Returns what the policy set, for the
 /// report. A policy trained with turn-start timing is refused unless
 /// `--timing` says otherwise: the analysis models sequential turns only, and
 /// analysing it silently under other timing would prove nothing about the
@@ -80,7 +81,7 @@ fn policy_world_defaults(controller: &str, world_args: &mut WorldArgs) -> Result
     };
     let policy = load_policy(Path::new(path))?;
     world_args.observation = world_args.observation.or(Some(policy.observation));
-    if policy.per_module() && world_args.scenario.is_empty() {
+    if world_args.scenario.is_empty() {
         world_args.modules.get_or_insert_with(|| crate::setup::Sizes::one(policy.modules));
     }
     let Some(t) = policy.trained_in else {

@@ -144,4 +144,9 @@ fn a_policy_is_verified_in_the_world_it_was_trained_in() {
     );
     let text = ok(&["verify", "--controller", &controller(&turn_start), "-n", "4", "--timing", "sequential"]);
     assert!(text.contains("trained with turn-start timing (analysed with sequential timing)"), "{text}");
+    // Without -n, the size it was trained at (a shared table runs at any size).
+    let small = dir.join("small");
+    ok(&["train", "-k", "20", "-n", "3", "--threads", "1", "-q", "--out", p(&small)]);
+    let v = json(&ok(&["verify", "--controller", &controller(&small), "--json"]));
+    assert_eq!(v["modules"].as_u64(), Some(3), "{v}");
 }
