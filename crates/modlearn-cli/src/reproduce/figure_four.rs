@@ -166,10 +166,8 @@ pub(super) fn section(ctx: &Ctx, fig: &FigureFour, ladders: &Ladders) -> Result<
     };
     let igaps = stage_curve(&ladders.paper);
     let igaps_best = stage_curve(&ladders.best);
-    let ten_at: Vec<usize> = (4..=p.largest).collect();
-    let from = fig.from;
-    let big = sizes(ctx).last().copied().unwrap_or(p.largest);
-    let ten = policy_curve(ctx, "igaps-policy-of-10", &ten_at, &|_| ladders.ten.clone())?;
+    let (from, big) = (fig.from, sizes(ctx).last().copied().unwrap_or(p.largest));
+    let ten = policy_curve(ctx, "igaps-policy-of-10", &(4..=p.largest).collect::<Vec<_>>(), &|_| ladders.ten.clone())?;
     let curves: [(&str, &Curve); 7] = [
         ("hand_fast", &fig.fast),
         ("gaps_best_same_size", &fig.learned),

@@ -327,7 +327,6 @@ pub(super) fn section(ctx: &Ctx, s: &Sensitivity) -> Result<String> {
     rows(Algo::Gaps, &s.gaps, &mut gmd, &mut csv);
     rows(Algo::Dgaps, &s.dgaps, &mut dmd, &mut csv);
     ctx.write_data("sensitivity_factors.csv", &csv)?;
-    let bmd = budget(ctx, s)?;
     let step_points = |o: &[Outcome]| {
         let mut v: Vec<(f64, f64, f64)> = o
             .iter()
@@ -394,7 +393,7 @@ pub(super) fn section(ctx: &Ctx, s: &Sensitivity) -> Result<String> {
         p.sensitivity_seeds,
         thousands(p.sensitivity_episodes),
         if s.invariant { "identical" } else { "different (the invariance does not hold: a defect)" },
-        bmd.join(", "),
+        budget(ctx, s)?.join(", "),
         s.long.len(),
         moved.join(", "),
         verdict("GAPS", &s.gaps, 94.0),
