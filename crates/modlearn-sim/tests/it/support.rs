@@ -3,166 +3,27 @@
 //! episode against it, a controller that checks `legal_actions`, shape
 //! generators, and the picture-to-world helper of the snapshot tests.
 //!
-//! The reference model is written for obviousness, not speed: hash sets of
-//! cells, [`reference::is_connected`] (a plain BFS) for connectivity, and the
-//! SPEC's sentences turned into `if`s one by one. It shares no code with the
-//! simulator's ring tables, search or lattice window.
+//! The reference model is `modlearn_sim::reference`, written for
+//! obviousness, not speed: hash sets of cells, a plain BFS for connectivity,
+//! and the SPEC's sentences turned into `if`s one by one. It shares no code
+//! with the simulator's ring tables, search or lattice window.
 
-use modlearn_sim::reference::{self, is_connected};
+use modlearn_sim::reference;
 use modlearn_sim::{
-    Action, ActionEvent, Cell, Controller, Decision, Direction, EpisodeOutcome, GroundMode, ModuleId, MotionModel,
-    OFFSETS, ObservationMode, Observer, Pos, Scenario, SimRng, World, WorldConfig, below, unit,
+    Action, ActionEvent, Controller, Decision, Direction, EpisodeOutcome, ModuleId, MotionModel, OFFSETS,
+    ObservationMode, Observer, Pos, Scenario, SimRng, World, WorldConfig, below, unit,
 };
 use std::collections::HashSet;
 
-/// What the cell `c` holds, given the robot's cells and the obstacles.
-pub fn cell_of(c: Pos, modules: &HashSet<Pos>, obstacles: &HashSet<Pos>) -> Cell {
-    if c.y < 0 {
-        Cell::Ground
-    } else if obstacles.contains(&c) {
-        Cell::Obstacle
-    } else if modules.contains(&c) {
-        Cell::Module
-    } else {
-        Cell::Empty
-    }
-}
+// The reference model is the library's own (`modlearn_sim::reference`,
+// also the fuzz target's other side), under the names these tests use.
+pub use reference::{
+    check_invariants, is_possible as ref_possible_in, observe as ref_observe, possible as ref_possible,
+    step as ref_step,
+};
 
 fn at(p: Pos, (dx, dy): (i32, i32)) -> Pos {
     Pos::new(p.x + dx, p.y + dy)
-}
-
-/// SPEC section 4, literally: whether module `m` can move towards `dir`.
-/// Both models: the target is empty. `free`: the mover touches another module
-/// afterwards (8-neighbourhood). `sliding`: a straight move has two modules
-/// on one perpendicular side (at the mover's cell and the target's); a
-/// diagonal move has exactly one module among the two cells edge-adjacent to
-/// both ends and the other truly empty. Then the robot after the move is
-/// connected under the model (plain BFS).
-pub fn ref_possible(
-    motion: MotionModel,
-    obstacles: &HashSet<Pos>,
-    positions: &[Pos],
-    m: usize,
-    dir: Direction,
-) -> bool {
-    let modules: HashSet<Pos> = positions.iter().copied().collect();
-    ref_possible_in(motion, obstacles, &modules, positions, m, dir)
-}
-
-/// [`ref_possible`] with the set of the robot's cells already built.
-pub fn ref_possible_in(
-    motion: MotionModel,
-    obstacles: &HashSet<Pos>,
-    modules: &HashSet<Pos>,
-    positions: &[Pos],
-    m: usize,
-    dir: Direction,
-) -> bool {
-    reference::is_possible(motion, obstacles, modules, positions, m, dir)
-}
-
-/// Whether some module has ground or an obstacle directly below it.
-pub fn ref_supported(positions: &[Pos], obstacles: &HashSet<Pos>) -> bool {
-    positions.iter().any(|p| p.y == 0 || obstacles.contains(&Pos::new(p.x, p.y - 1)))
-}
-
-/// SPEC section 5: the rigid robot falls one row at a time until supported.
-pub fn ref_fall(positions: &mut [Pos], obstacles: &HashSet<Pos>) -> u32 {
-    let mut rows = 0;
-    while !ref_supported(positions, obstacles) {
-        for p in positions.iter_mut() {
-            p.y -= 1;
-        }
-        rows += 1;
-        assert!(rows < 100_000, "the reference robot fell forever");
-    }
-    rows
-}
-
-/// What module `m` tries with `a`: `(moved, to, fall)` and the cells after.
-pub fn ref_step(
-    motion: MotionModel,
-    obstacles: &HashSet<Pos>,
-    positions: &[Pos],
-    m: usize,
-    a: Action,
-) -> ((bool, Pos, u32), Vec<Pos>) {
-    let p = positions[m];
-    let mut after = positions.to_vec();
-    match a.direction() {
-        Some(dir) if ref_possible(motion, obstacles, positions, m, dir) => {
-            after[m] = p.step(dir);
-            let fall = ref_fall(&mut after, obstacles);
-            ((true, p.step(dir), fall), after)
-        }
-        _ => ((false, p, 0), after),
-    }
-}
-
-/// SPEC section 3, literally: `o = Σ c_i · base^i` over N, NE, …, NW.
-pub fn ref_observe(
-    positions: &[Pos],
-    obstacles: &HashSet<Pos>,
-    m: usize,
-    mode: ObservationMode,
-    ground: GroundMode,
-) -> u16 {
-    let modules: HashSet<Pos> = positions.iter().copied().collect();
-    let base: u16 = match mode {
-        ObservationMode::Binary => 2,
-        ObservationMode::Ternary => 3,
-    };
-    let mut o = 0;
-    for (i, &off) in OFFSETS.iter().enumerate() {
-        let c = match (cell_of(at(positions[m], off), &modules, obstacles), mode) {
-            (Cell::Empty, _) => 0,
-            (Cell::Module, _) => 1,
-            (Cell::Ground, _) if ground == GroundMode::Hidden => 0,
-            (Cell::Obstacle | Cell::Ground, ObservationMode::Binary) => 1,
-            (Cell::Obstacle | Cell::Ground, ObservationMode::Ternary) => 2,
-        };
-        o += c * base.pow(i as u32);
-    }
-    o
-}
-
-/// The world invariants of SPEC sections 1, 2, 4 and 5 that must hold after
-/// every action, checked from the positions alone.
-pub fn check_invariants(world: &World, n: usize, obstacles: &HashSet<Pos>) -> Result<(), String> {
-    let pos = world.positions();
-    let mut problems = Vec::new();
-    if world.len() != n || pos.len() != n {
-        problems.push(format!("module count changed: {} -> {}", n, pos.len()));
-    }
-    let distinct: HashSet<Pos> = pos.iter().copied().collect();
-    if distinct.len() != pos.len() {
-        problems.push("two modules share a cell".to_string());
-    }
-    if let Some(p) = pos.iter().find(|p| p.y < 0) {
-        problems.push(format!("a module is inside the ground at {p}"));
-    }
-    if let Some(p) = pos.iter().find(|p| obstacles.contains(p)) {
-        problems.push(format!("a module is inside an obstacle at {p}"));
-    }
-    let motion = world.config().motion;
-    if !is_connected(pos, motion) {
-        let pieces = reference::components(pos, motion).len();
-        problems.push(format!("the robot is in {pieces} pieces under the {motion} model"));
-    }
-    if !ref_supported(pos, obstacles) {
-        problems.push("gravity has not settled: no module rests on ground or an obstacle".to_string());
-    }
-    if !world.is_settled() {
-        problems.push("World::is_settled() is false".to_string());
-    }
-    for (i, &p) in pos.iter().enumerate() {
-        let want = if obstacles.contains(&p) { Cell::Obstacle } else { Cell::Module };
-        if world.lattice().cell(p) != want {
-            problems.push(format!("the lattice does not hold module {i} at {p}"));
-        }
-    }
-    if problems.is_empty() { Ok(()) } else { Err(format!("{}\n{}", problems.join("\n"), world.picture())) }
 }
 
 /// Counts of what the checked episodes did, so tests can assert that they
