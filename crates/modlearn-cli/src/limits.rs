@@ -42,25 +42,8 @@ pub fn ignore_file_size_signal() {
 /// Parses a size: `8G`, `512MiB`, `1.5GB`, `100000` (bytes); K, M, G, T
 /// are powers of 1024 with or without `i`/`B`.
 pub fn parse_size(s: &str) -> Result<u64, String> {
-    let t = s.trim();
-    let bad = || format!("`{s}` is not a size (write e.g. 8G, 512M, 1.5GiB or a number of bytes)");
-    let split = t.find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(t.len());
-    let (num, unit) = t.split_at(split);
-    let x: f64 = num.parse().map_err(|_| bad())?;
-    let shift = match unit.trim().to_ascii_lowercase().trim_end_matches('b').trim_end_matches('i') {
-        "" => 0,
-        "k" => 10,
-        "m" => 20,
-        "g" => 30,
-        "t" => 40,
-        "p" => 50,
-        _ => return Err(bad()),
-    };
-    let bytes = x * (1u64 << shift) as f64;
-    if !(bytes.is_finite() && bytes >= 1.0 && bytes < u64::MAX as f64) {
-        return Err(bad());
-    }
-    Ok(bytes as u64)
+    modlearn_learn::limits::parse_size(s)
+        .ok_or_else(|| format!("`{s}` is not a size (write e.g. 8G, 512M, 1.5GiB or a number of bytes)"))
 }
 
 /// `MemAvailable` of `/proc/meminfo`, in bytes.

@@ -85,6 +85,28 @@ pub struct MemoryBudget {
     pub source: String,
 }
 
+/// Parses a memory size as the front ends take it (`--max-memory`,
+/// `MODLEARN_MAX_MEMORY`): `8G`, `512MiB`, `1.5GB`, `100000` (bytes); K, M,
+/// G, T, P are powers of 1024, with or without `i` and `B`. `None` for
+/// anything else, or a size under a byte or past `u64`.
+pub fn parse_size(s: &str) -> Option<u64> {
+    let t = s.trim();
+    let split = t.find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(t.len());
+    let (num, unit) = t.split_at(split);
+    let x: f64 = num.parse().ok()?;
+    let shift = match unit.trim().to_ascii_lowercase().trim_end_matches('b').trim_end_matches('i') {
+        "" => 0,
+        "k" => 10,
+        "m" => 20,
+        "g" => 30,
+        "t" => 40,
+        "p" => 50,
+        _ => return None,
+    };
+    let bytes = x * (1u64 << shift) as f64;
+    (bytes.is_finite() && bytes >= 1.0 && bytes < u64::MAX as f64).then_some(bytes as u64)
+}
+
 /// Refuses a footprint larger than the budget.
 pub fn check_budget(footprint: &Footprint, budget: &MemoryBudget) -> Result<(), LearnError> {
     if footprint.total() <= budget.bytes {

@@ -5,7 +5,7 @@
 //! `MODLEARN_MAX_MEMORY` environment variable (e.g. `8G`), else the machine's
 //! available memory (`MemAvailable` in /proc/meminfo), else 8 GiB.
 
-use modlearn_learn::limits::{Footprint, MemoryBudget, check_budget};
+use modlearn_learn::limits::{Footprint, MemoryBudget, check_budget, parse_size};
 use modlearn_sim::limits as sim_limits;
 use modlearn_sim::{Pos, World, WorldConfig};
 use pyo3::exceptions::PyValueError;
@@ -15,24 +15,6 @@ use pyo3::prelude::*;
 pub const MAX_SEEDS: usize = 1_000_000;
 /// The most worker threads (as the CLI).
 pub const MAX_THREADS: usize = 1024;
-
-fn parse_size(s: &str) -> Option<u64> {
-    let t = s.trim();
-    let split = t.find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(t.len());
-    let (num, unit) = t.split_at(split);
-    let x: f64 = num.parse().ok()?;
-    let shift = match unit.trim().to_ascii_lowercase().trim_end_matches('b').trim_end_matches('i') {
-        "" => 0,
-        "k" => 10,
-        "m" => 20,
-        "g" => 30,
-        "t" => 40,
-        "p" => 50,
-        _ => return None,
-    };
-    let bytes = x * (1u64 << shift) as f64;
-    (bytes.is_finite() && bytes >= 1.0 && bytes < u64::MAX as f64).then_some(bytes as u64)
-}
 
 /// The memory limit, and where it came from.
 pub fn budget() -> MemoryBudget {
