@@ -42,6 +42,10 @@ pub struct VerifyArgs {
     /// No progress bar
     #[arg(long)]
     pub quiet: bool,
+    /// Worker threads for the random-order exploration (0 = one per core);
+    /// the result is the same at any thread count
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
 }
 
 /// Builds the deterministic controller named `name` for `world`.
@@ -139,10 +143,13 @@ pub fn main(args: VerifyArgs) -> Result<()> {
             .progress_chars("=> "),
     );
     let started = std::time::Instant::now();
-    let result = verify(&problem, &options, &mut |p| {
-        bar.set_message(p.stage);
-        bar.set_length(p.known);
-        bar.set_position(p.done);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(args.threads).build()?;
+    let result = pool.install(|| {
+        verify(&problem, &options, &mut |p| {
+            bar.set_message(p.stage);
+            bar.set_length(p.known);
+            bar.set_position(p.done);
+        })
     });
     bar.finish_and_clear();
     let analysis = result.map_err(|e| anyhow::anyhow!("{e}"))?;

@@ -12,7 +12,9 @@
 
 use crate::VerifyError;
 use crate::physics::{Physics, ShapeId, nibble};
+use rayon::prelude::*;
 use rustc_hash::FxHashMap;
+use std::sync::Mutex;
 
 /// A state inside a turn, packed: shape (bits 0–31), acted set (32–47), labels (48–111).
 #[inline]
@@ -101,41 +103,124 @@ pub(crate) fn explore(
         }
         g.starts.push(id);
     }
-    let mut turns = TurnScratch::new(n);
-    let mut ends: Vec<(u128, f64, i32)> = Vec::new();
+    let threads = rayon::current_num_threads();
+    // One scratch per worker thread, kept across chunks (its buffers keep their capacity).
+    let scratches: Vec<Mutex<TurnScratch>> = (0..threads).map(|_| Mutex::new(TurnScratch::new(n))).collect();
     let mut visited: u64 = 0;
     let mut b = 0;
     while b < g.keys.len() {
-        if b % 1024 == 0 {
-            progress(Progress { stage: "exploring", done: b as u64, known: g.keys.len() as u64, states: visited });
-        }
-        let (shape, _, labels) = unpack(g.keys[b]);
-        let (expected, count) = if labeled {
-            turns.labeled(physics, shape, labels, &mut ends)?
-        } else {
-            turns.shared(physics, shape, &mut ends)?
-        };
-        visited += count;
-        for &(key2, p, m) in &ends {
-            let fresh = g.keys.len() as u32;
-            let target = *boundary.entry(key2).or_insert(fresh);
-            if target == fresh {
-                g.keys.push(key2);
-                if g.keys.len() > max_states {
-                    return Err(VerifyError::TooManyStates { limit: max_states, reached: g.keys.len() });
+        progress(Progress { stage: "exploring", done: b as u64, known: g.keys.len() as u64, states: visited });
+        // A fixed chunk (not one per thread), so that what is expanded when,
+        // and so every number, does not depend on the thread count.
+        let chunk = b..g.keys.len().min(b + CHUNK);
+        let turns = turns_of(physics, labeled, &g.keys[chunk.clone()], &scratches)?;
+        for (expected, count, turn_ends) in turns {
+            visited += count;
+            for &(key2, p, m) in &turn_ends {
+                let fresh = g.keys.len() as u32;
+                let target = *boundary.entry(key2).or_insert(fresh);
+                if target == fresh {
+                    g.keys.push(key2);
+                    if g.keys.len() > max_states {
+                        return Err(VerifyError::TooManyStates { limit: max_states, reached: g.keys.len() });
+                    }
                 }
+                g.target.push(target);
+                g.prob.push(p);
+                g.min_dsum.push(m);
             }
-            g.target.push(target);
-            g.prob.push(p);
-            g.min_dsum.push(m);
+            g.start.push(g.target.len() as u32);
+            g.expected.push(expected);
         }
-        g.start.push(g.target.len() as u32);
-        g.expected.push(expected);
-        b += 1;
+        b = chunk.end;
     }
     g.intra_states = visited as usize;
+
     progress(Progress { stage: "exploring", done: b as u64, known: g.keys.len() as u64, states: visited });
     Ok(g)
+}
+
+/// Turn-boundary states whose turns are computed in one parallel pass.
+const CHUNK: usize = 2048;
+
+/// One turn's result: the expected Σx change, the states visited, the end states.
+type TurnResult = (f64, u64, Vec<(u128, f64, i32)>);
+
+/// The turns from the boundary states `keys`, in parallel over the shapes
+/// expanded so far: a turn that meets a shape not yet expanded names the
+/// shapes it lacks and is run again after they are (in order, so that shape
+/// ids do not depend on the threads).
+fn turns_of(
+    physics: &mut Physics<'_>,
+    labeled: bool,
+    keys: &[u128],
+    scratches: &[Mutex<TurnScratch>],
+) -> Result<Vec<TurnResult>, VerifyError> {
+    let mut results: Vec<Option<TurnResult>> = vec![None; keys.len()];
+    let mut turns: Vec<PendingTurn> = keys
+        .iter()
+        .map(|&key| {
+            let (shape, _, labels) = unpack(key);
+            PendingTurn::start(shape, labels)
+        })
+        .collect();
+    let per_task = keys.len().div_ceil(scratches.len() * 8).max(1);
+    loop {
+        let view: &Physics<'_> = physics;
+        let mut waiting: Vec<(usize, &mut PendingTurn)> =
+            turns.iter_mut().enumerate().filter(|(i, _)| results[*i].is_none()).collect();
+        let outs: Vec<Result<TurnResult, Vec<ShapeId>>> = waiting
+            .par_chunks_mut(per_task)
+            .flat_map_iter(|part| {
+                let worker = rayon::current_thread_index().unwrap_or(0) % scratches.len();
+                let mut scratch = scratches[worker].lock().expect("a scratch is never poisoned");
+                let mut ends = Vec::new();
+                part.iter_mut()
+                    .map(|(_, turn)| {
+                        let run = if labeled {
+                            scratch.labeled(view, turn, &mut ends)
+                        } else {
+                            scratch.shared(view, turn, &mut ends)
+                        };
+                        run.map(|(expected, count)| (expected, count, ends.clone()))
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        let pending: Vec<usize> = waiting.iter().map(|(i, _)| *i).collect();
+        let mut missing: Vec<ShapeId> = Vec::new();
+        for (&i, out) in pending.iter().zip(outs) {
+            match out {
+                Ok(r) => results[i] = Some(r),
+                Err(lacking) => missing.extend(lacking),
+            }
+        }
+        if missing.is_empty() {
+            break;
+        }
+        missing.sort_unstable();
+        missing.dedup();
+        physics.expand_all(&missing)?;
+    }
+    Ok(results.into_iter().map(|r| r.expect("every turn ran")).collect())
+}
+
+/// A turn in progress: the layer it has reached (`k` actions done), that
+/// layer's states (packed as by [`pack`]) with their probability and
+/// smallest Σx change, and what has been summed so far. A turn that meets a
+/// shape not yet expanded stops at the start of that layer and goes on
+/// from there once the shape is.
+struct PendingTurn {
+    k: usize,
+    layer: Vec<(u128, f64, i32)>,
+    expected: f64,
+    visited: u64,
+}
+
+impl PendingTurn {
+    fn start(shape: ShapeId, labels: u64) -> PendingTurn {
+        PendingTurn { k: 0, layer: vec![(pack(shape, 0, labels), 1.0, 0)], expected: 0.0, visited: 0 }
+    }
 }
 
 /// Reusable buffers for the turns of [`explore`].
@@ -147,9 +232,8 @@ struct TurnScratch {
     next_buckets: Vec<Vec<(ShapeId, f64, i32)>>,
     masks: Vec<u32>,
     next_masks: Vec<u32>,
-    /// Per-module tables: the layer as a list, with an index by key.
+    /// Per-module tables: the next layer as a list, with an index by key.
     index: FxHashMap<u128, u32>,
-    layer: Vec<(u128, f64, i32)>,
     next: Vec<(u128, f64, i32)>,
 }
 
@@ -163,32 +247,54 @@ impl TurnScratch {
             masks: Vec::new(),
             next_masks: Vec::new(),
             index: FxHashMap::default(),
-            layer: Vec::new(),
             next: Vec::new(),
         }
     }
 
-    /// One random-order turn from `shape` with one shared table: the turn's
-    /// end states (their probability and smallest Σx change) into `ends`;
-    /// returns the expected Σx change and the number of states visited.
+    /// The shapes of a layer not yet expanded (with repeats).
+    fn lacking(physics: &Physics<'_>, layer: &[(u128, f64, i32)]) -> Vec<ShapeId> {
+        layer.iter().map(|e| unpack(e.0).0).filter(|&s| physics.outcomes_ready(s).is_none()).collect()
+    }
+
+    /// Runs `turn` on with one shared table, to its end states (their
+    /// probability and smallest Σx change, into `ends`), returning the
+    /// expected Σx change and the number of states visited; or stops at a
+    /// layer with shapes not yet expanded and names them.
     ///
     /// The states of a layer are kept per acted set, each a short list of
     /// shapes, so that no hashing is needed.
     fn shared(
         &mut self,
-        physics: &mut Physics<'_>,
-        shape: ShapeId,
+        physics: &Physics<'_>,
+        turn: &mut PendingTurn,
         ends: &mut Vec<(u128, f64, i32)>,
-    ) -> Result<(f64, u64), VerifyError> {
+    ) -> Result<(f64, u64), Vec<ShapeId>> {
         let n = self.n;
+        let lacking = Self::lacking(physics, &turn.layer);
+        if !lacking.is_empty() {
+            return Err(lacking);
+        }
         ends.clear();
         self.masks.clear();
-        self.masks.push(0);
-        self.buckets[0].clear();
-        self.buckets[0].push((shape, 1.0, 0));
-        let mut expected = 0.0;
-        let mut visited = 0u64;
-        for k in 0..n {
+        for &(key, p, m) in &turn.layer {
+            let (shape, acted, _) = unpack(key);
+            let bucket = &mut self.buckets[acted as usize];
+            if bucket.is_empty() {
+                self.masks.push(acted);
+            }
+            bucket.push((shape, p, m));
+        }
+        let mut lacking = Vec::new();
+        for k in turn.k..n {
+            if !lacking.is_empty() {
+                // The layer is whole, but some of its shapes are not expanded yet.
+                turn.k = k;
+                turn.layer.clear();
+                for &a in &self.masks {
+                    turn.layer.extend(self.buckets[a as usize].drain(..).map(|(s, p, m)| (pack(s, a, 0), p, m)));
+                }
+                return Err(lacking);
+            }
             let share = 1.0 / (n - k) as f64;
             let last = k + 1 == n;
             self.next_masks.clear();
@@ -197,7 +303,7 @@ impl TurnScratch {
                 let entries = std::mem::take(&mut self.buckets[acted as usize]);
                 for &(shape, p, m) in &entries {
                     let q = p * share;
-                    let outcomes = physics.outcomes_of(shape)?;
+                    let outcomes = physics.outcomes_ready(shape).expect("checked at the layer's start");
                     let mut free = self.full & !acted;
                     let mut dsum_total = 0i32;
                     while free != 0 {
@@ -220,12 +326,17 @@ impl TurnScratch {
                                 e.1 += q;
                                 e.2 = e.2.min(low);
                             }
-                            None => bucket.push((o.shape, q, low)),
+                            None => {
+                                bucket.push((o.shape, q, low));
+                                if !physics.is_expanded(o.shape) {
+                                    lacking.push(o.shape);
+                                }
+                            }
                         }
                     }
-                    expected += q * dsum_total as f64;
+                    turn.expected += q * dsum_total as f64;
                 }
-                visited += entries.len() as u64;
+                turn.visited += entries.len() as u64;
                 // Hand the emptied list back, keeping its capacity.
                 let mut entries = entries;
                 entries.clear();
@@ -236,56 +347,59 @@ impl TurnScratch {
         }
         // The last layer's states, merged by shape (in order of first appearance).
         merge_ends(ends);
-        visited += ends.len() as u64;
-        Ok((expected, visited))
+        Ok((turn.expected, turn.visited + ends.len() as u64))
     }
 
-    /// One random-order turn with one table per module (labels: the module
-    /// on each cell), as [`TurnScratch::shared`].
+    /// [`TurnScratch::shared`] with one table per module (labels: the module on each cell).
     fn labeled(
         &mut self,
-        physics: &mut Physics<'_>,
-        shape: ShapeId,
-        labels: u64,
+        physics: &Physics<'_>,
+        turn: &mut PendingTurn,
         ends: &mut Vec<(u128, f64, i32)>,
-    ) -> Result<(f64, u64), VerifyError> {
+    ) -> Result<(f64, u64), Vec<ShapeId>> {
         let n = self.n;
-        self.layer.clear();
-        self.layer.push((pack(shape, 0, labels), 1.0, 0));
-        let mut expected = 0.0;
-        let mut visited = 0u64;
-        for k in 0..n {
+        let tables = physics.tables();
+        let mut lacking = Self::lacking(physics, &turn.layer);
+        for k in turn.k..n {
+            if !lacking.is_empty() {
+                turn.k = k;
+                return Err(lacking);
+            }
             self.index.clear();
             self.next.clear();
             let share = 1.0 / (n - k) as f64;
-            for &(key, p, m) in &self.layer {
+            for &(key, p, m) in &turn.layer {
                 let (shape, acted, labels) = unpack(key);
                 let q = p * share;
+                let outcomes = physics.outcomes_ready(shape).expect("checked at the layer's start");
                 let mut free = self.full & !acted;
                 while free != 0 {
                     let j = free.trailing_zeros() as usize;
                     free &= free - 1;
-                    let o = physics.outcome(shape, j, nibble(labels, j))?;
+                    let o = outcomes[j * tables + nibble(labels, j)];
                     let acted2 = if k + 1 == n { 0 } else { o.move_mask(acted | 1 << j) };
                     let key2 = pack(o.shape, acted2, o.move_labels(labels));
                     let fresh = self.next.len() as u32;
                     let slot = *self.index.entry(key2).or_insert(fresh) as usize;
                     if slot == self.next.len() {
                         self.next.push((key2, q, m + o.dsum));
+                        if k + 1 < n && !physics.is_expanded(o.shape) {
+                            lacking.push(o.shape);
+                        }
                     } else {
                         let e = &mut self.next[slot];
                         e.1 += q;
                         e.2 = e.2.min(m + o.dsum);
                     }
-                    expected += q * o.dsum as f64;
+                    turn.expected += q * o.dsum as f64;
                 }
             }
-            visited += self.next.len() as u64;
-            std::mem::swap(&mut self.layer, &mut self.next);
+            turn.visited += self.next.len() as u64;
+            std::mem::swap(&mut turn.layer, &mut self.next);
         }
         ends.clear();
-        ends.extend_from_slice(&self.layer);
-        Ok((expected, visited))
+        ends.extend_from_slice(&turn.layer);
+        Ok((turn.expected, turn.visited))
     }
 }
 

@@ -10,6 +10,7 @@
 use crate::VerifyError;
 use crate::controller::Deterministic;
 use modlearn_sim::{Action, ModuleId, Pos, World, WorldConfig};
+use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
 /// The largest robot the analysis handles (4-bit cell coordinates and labels).
@@ -148,6 +149,11 @@ impl<'c> Physics<'c> {
         }
     }
 
+    /// The number of tables each cell has an outcome for.
+    pub fn tables(&self) -> usize {
+        self.controller.table_count()
+    }
+
     /// The number of shapes met.
     pub fn len(&self) -> usize {
         self.keys.len()
@@ -185,38 +191,69 @@ impl<'c> Physics<'c> {
         Ok(self.outcomes[first as usize + j * self.controller.table_count() + table])
     }
 
-    /// The outcomes of every cell of shape `s` (`n × tables`, cell-major).
+    /// The outcomes of every cell of shape `s` (`n × tables`, cell-major), if
+    /// the shape has been expanded: the read-only lookup of the parallel
+    /// exploration.
     #[inline]
-    pub fn outcomes_of(&mut self, s: ShapeId) -> Result<&[Outcome], VerifyError> {
-        let mut first = self.first[s as usize];
+    pub fn outcomes_ready(&self, s: ShapeId) -> Option<&[Outcome]> {
+        let first = self.first[s as usize];
         if first == u32::MAX {
-            first = self.expand(s)?;
+            return None;
         }
         let len = self.n * self.controller.table_count();
-        Ok(&self.outcomes[first as usize..first as usize + len])
+        Some(&self.outcomes[first as usize..first as usize + len])
+    }
+
+    /// Whether shape `s`'s outcomes are known.
+    #[inline]
+    pub fn is_expanded(&self, s: ShapeId) -> bool {
+        self.first[s as usize] != u32::MAX
     }
 
     /// Runs the simulator on shape `s`: every module's action by every table and its outcome.
     #[cold]
     fn expand(&mut self, s: ShapeId) -> Result<u32, VerifyError> {
+        let raw = self.simulate(self.keys[s as usize])?;
+        Ok(self.store(s, &raw))
+    }
+
+    /// Expands the shapes `shapes` (those not yet expanded), running the
+    /// simulator on them in parallel; the new shapes they lead to are
+    /// numbered in the order of `shapes`, as expanding them one by one would.
+    pub fn expand_all(&mut self, shapes: &[ShapeId]) -> Result<(), VerifyError> {
+        let todo: Vec<ShapeId> = shapes.iter().copied().filter(|&s| !self.is_expanded(s)).collect();
+        let view: &Physics<'_> = self;
+        let raws: Vec<Result<Vec<Raw>, VerifyError>> =
+            todo.par_iter().map(|&s| view.simulate(view.keys[s as usize])).collect();
+        for (&s, raw) in todo.iter().zip(raws) {
+            if !self.is_expanded(s) {
+                self.store(s, &raw?);
+            }
+        }
+        Ok(())
+    }
+
+    /// What every module's action by every table does to the shape `key`
+    /// (cell-major), by the simulator.
+    fn simulate(&self, key: u128) -> Result<Vec<Raw>, VerifyError> {
         let n = self.n;
-        let cells = self.cells(s);
+        let cells = decode(key, n);
         let mut world = World::new(self.config, &[], &cells).map_err(|e| VerifyError::Simulator(e.to_string()))?;
         debug_assert_eq!(world.positions(), &cells[..], "a shape of the analysis is always settled");
         let tables = self.controller.table_count();
-        let first = self.outcomes.len() as u32;
         let sum0: i64 = cells.iter().map(|p| p.x as i64).sum();
+        let mut out = Vec::with_capacity(n * tables);
         // Outcomes of this shape by (cell, action), shared by tables that agree.
-        let mut done: Vec<(usize, Action, Outcome)> = Vec::new();
+        let mut done: Vec<(usize, Action, Raw)> = Vec::new();
         for j in 0..n {
             for t in 0..tables {
                 let action = self.controller.decide(&mut world, ModuleId(j as u32), t);
-                if let Some(&(_, _, outcome)) = done.iter().find(|&&(dj, da, _)| dj == j && da == action) {
-                    self.outcomes.push(outcome);
+                if let Some(&(_, _, raw)) = done.iter().find(|&&(dj, da, _)| dj == j && da == action) {
+                    out.push(raw);
                     continue;
                 }
                 let moved = world.try_move(ModuleId(j as u32), action).moved;
-                let outcome = if moved {
+                let raw = if moved {
                     let after = world.positions();
                     let dsum = (after.iter().map(|p| p.x as i64).sum::<i64>() - sum0) as i32;
                     let xmin = after.iter().map(|p| p.x).min().unwrap_or(0);
@@ -231,21 +268,42 @@ impl<'c> Physics<'c> {
                     order.sort_unstable();
                     let to = order.iter().position(|&(_, i)| i == j).expect("the mover is in the shape");
                     let bytes: Vec<u8> = order.iter().map(|&(b, _)| b).collect();
-                    let shape = self.intern(pack(&bytes));
                     world.reset_to(&cells).map_err(|e| VerifyError::Simulator(e.to_string()))?;
-                    let outcome = Outcome { shape, dsum, from: j as u8, to: to as u8 };
-                    debug_assert!(order.iter().enumerate().all(|(rank, &(_, i))| outcome.new_index(i) == rank));
-                    outcome
+                    let probe = Outcome { shape: 0, dsum, from: j as u8, to: to as u8 };
+                    debug_assert!(order.iter().enumerate().all(|(rank, &(_, i))| probe.new_index(i) == rank));
+                    Raw::Moved { key: pack(&bytes), dsum, to: to as u8 }
                 } else {
-                    Outcome { shape: s, dsum: 0, from: j as u8, to: j as u8 }
+                    Raw::Stayed
                 };
-                self.outcomes.push(outcome);
-                done.push((j, action, outcome));
+                out.push(raw);
+                done.push((j, action, raw));
             }
         }
-        self.first[s as usize] = first;
-        Ok(first)
+        Ok(out)
     }
+
+    /// Records the outcomes `raw` of shape `s`, numbering the shapes they lead to.
+    fn store(&mut self, s: ShapeId, raw: &[Raw]) -> u32 {
+        let first = self.outcomes.len() as u32;
+        let tables = self.controller.table_count();
+        for (i, &r) in raw.iter().enumerate() {
+            let j = (i / tables) as u8;
+            let outcome = match r {
+                Raw::Stayed => Outcome { shape: s, dsum: 0, from: j, to: j },
+                Raw::Moved { key, dsum, to } => Outcome { shape: self.intern(key), dsum, from: j, to },
+            };
+            self.outcomes.push(outcome);
+        }
+        self.first[s as usize] = first;
+        first
+    }
+}
+
+/// One action's outcome before the shape it leads to is numbered.
+#[derive(Clone, Copy, Debug)]
+enum Raw {
+    Stayed,
+    Moved { key: u128, dsum: i32, to: u8 },
 }
 
 #[cfg(test)]

@@ -284,3 +284,39 @@ fn impossible_problems_are_refused_with_the_reason() {
     let p = Problem { config: cfg, obstacles: &[], start: &start, controller: &per };
     assert!(matches!(verify(&p, &Options::default(), &mut |_| {}), Err(VerifyError::Controller(_))));
 }
+
+/// The analysis in a pool of `threads` workers, as text (every number, the witness trace).
+fn analysed_with(threads: usize, config: WorldConfig, n: usize, controller: &Deterministic) -> String {
+    let start = default_shape(n, Pos::new(0, 0));
+    let problem = Problem { config, obstacles: &[], start: &start, controller };
+    let options = Options { witness: true, ..Options::default() };
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let a = pool.install(|| verify(&problem, &options, &mut |_| {})).expect("the analysis runs");
+    format!("{a:?}")
+}
+
+#[test]
+fn the_analysis_is_the_same_at_any_thread_count() {
+    let free = config(MotionModel::Free, ModuleOrder::Random, 50);
+    let sliding = config(MotionModel::Sliding, ModuleOrder::Random, 50);
+    // 7 modules: 10,754 turn-boundary states, several parallel chunks, turns
+    // that wait for shapes to be expanded.
+    let fast = Deterministic::shared(hand_fast(MotionModel::Free, ObservationMode::Binary));
+    let shape = Deterministic::shared(hand_shape(MotionModel::Sliding, ObservationMode::Binary));
+    let per_module = Deterministic::per_module(vec![
+        hand_fast(MotionModel::Free, ObservationMode::Binary),
+        expand(&[Rule::new("... / .@x / xxx", Action::N, "up")], ObservationMode::Binary),
+        hand_shape(MotionModel::Free, ObservationMode::Binary),
+        hand_fast(MotionModel::Free, ObservationMode::Binary),
+    ])
+    .unwrap();
+    for (what, cfg, n, c) in
+        [("hand-fast", free, 7, &fast), ("hand-shape", sliding, 8, &shape), ("per-module", free, 4, &per_module)]
+    {
+        let one = analysed_with(1, cfg, n, c);
+        assert!(one.contains("expected_reward"), "{what}");
+        for threads in [2, 3] {
+            assert_eq!(analysed_with(threads, cfg, n, c), one, "{what}: {threads} threads against 1");
+        }
+    }
+}
