@@ -11,6 +11,7 @@
 //! reaches it with (the adversary's edge).
 
 use crate::VerifyError;
+use crate::layer::{Entry, Layer};
 use crate::physics::{Physics, ShapeId, nibble};
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
@@ -227,14 +228,13 @@ impl PendingTurn {
 struct TurnScratch {
     n: usize,
     full: u32,
-    /// Shared tables: per acted set, the (shape, probability, smallest Σx change) of this layer and the next.
-    buckets: Vec<Vec<(ShapeId, f64, i32)>>,
-    next_buckets: Vec<Vec<(ShapeId, f64, i32)>>,
-    masks: Vec<u32>,
-    next_masks: Vec<u32>,
+    /// Shared tables: this layer and the next, and this layer in visiting order.
+    current: Layer,
+    next: Layer,
+    order: Vec<Entry>,
     /// Per-module tables: the next layer as a list, with an index by key.
     index: FxHashMap<u128, u32>,
-    next: Vec<(u128, f64, i32)>,
+    labeled_next: Vec<(u128, f64, i32)>,
 }
 
 impl TurnScratch {
@@ -242,12 +242,11 @@ impl TurnScratch {
         TurnScratch {
             n,
             full: (1u32 << n) - 1,
-            buckets: vec![Vec::new(); 1 << n],
-            next_buckets: vec![Vec::new(); 1 << n],
-            masks: Vec::new(),
-            next_masks: Vec::new(),
+            current: Layer::new(n),
+            next: Layer::new(n),
+            order: Vec::new(),
             index: FxHashMap::default(),
-            next: Vec::new(),
+            labeled_next: Vec::new(),
         }
     }
 
@@ -275,78 +274,57 @@ impl TurnScratch {
             return Err(lacking);
         }
         ends.clear();
-        self.masks.clear();
+        self.current.clear();
         for &(key, p, m) in &turn.layer {
             let (shape, acted, _) = unpack(key);
-            let bucket = &mut self.buckets[acted as usize];
-            if bucket.is_empty() {
-                self.masks.push(acted);
-            }
-            bucket.push((shape, p, m));
+            self.current.add(acted, shape, p, m);
         }
         let mut lacking = Vec::new();
         for k in turn.k..n {
+            self.current.ordered(&mut self.order);
             if !lacking.is_empty() {
                 // The layer is whole, but some of its shapes are not expanded yet.
                 turn.k = k;
                 turn.layer.clear();
-                for &a in &self.masks {
-                    turn.layer.extend(self.buckets[a as usize].drain(..).map(|(s, p, m)| (pack(s, a, 0), p, m)));
-                }
+                turn.layer.extend(self.order.iter().map(|e| (pack(e.shape, e.acted, 0), e.p, e.m)));
                 return Err(lacking);
             }
             let share = 1.0 / (n - k) as f64;
             let last = k + 1 == n;
-            self.next_masks.clear();
-            for mi in 0..self.masks.len() {
-                let acted = self.masks[mi];
-                let entries = std::mem::take(&mut self.buckets[acted as usize]);
-                for &(shape, p, m) in &entries {
-                    let q = p * share;
-                    let outcomes = physics.outcomes_ready(shape).expect("checked at the layer's start");
-                    let mut free = self.full & !acted;
-                    let mut dsum_total = 0i32;
-                    while free != 0 {
-                        let j = free.trailing_zeros() as usize;
-                        free &= free - 1;
-                        let o = outcomes[j];
-                        let low = m + o.dsum;
-                        dsum_total += o.dsum;
-                        if last {
-                            ends.push((pack(o.shape, 0, 0), q, low));
-                            continue;
-                        }
-                        let acted2 = o.move_mask(acted | 1 << j);
-                        let bucket = &mut self.next_buckets[acted2 as usize];
-                        if bucket.is_empty() {
-                            self.next_masks.push(acted2);
-                        }
-                        match bucket.iter_mut().find(|e| e.0 == o.shape) {
-                            Some(e) => {
-                                e.1 += q;
-                                e.2 = e.2.min(low);
-                            }
-                            None => {
-                                bucket.push((o.shape, q, low));
-                                if !physics.is_expanded(o.shape) {
-                                    lacking.push(o.shape);
-                                }
-                            }
+            self.next.clear();
+            for e in &self.order {
+                let (shape, acted, m) = (e.shape, e.acted, e.m);
+                let q = e.p * share;
+                let outcomes = physics.outcomes_ready(shape).expect("checked at the layer's start");
+                let mut free = self.full & !acted;
+                let mut dsum_total = 0i32;
+                while free != 0 {
+                    let j = free.trailing_zeros() as usize;
+                    free &= free - 1;
+                    let o = outcomes[j];
+                    let low = m + o.dsum;
+                    dsum_total += o.dsum;
+                    if last {
+                        // The turn's ends, merged by shape in order of first appearance.
+                        self.next.add(0, o.shape, q, low);
+                        continue;
+                    }
+                    let acted2 = o.move_mask(acted | 1 << j);
+                    if self.next.add(acted2, o.shape, q, low) {
+                        if physics.is_expanded(o.shape) {
+                            physics.prefetch(o.shape);
+                        } else {
+                            lacking.push(o.shape);
                         }
                     }
-                    turn.expected += q * dsum_total as f64;
                 }
-                turn.visited += entries.len() as u64;
-                // Hand the emptied list back, keeping its capacity.
-                let mut entries = entries;
-                entries.clear();
-                self.buckets[acted as usize] = entries;
+                turn.expected += q * dsum_total as f64;
             }
-            std::mem::swap(&mut self.buckets, &mut self.next_buckets);
-            std::mem::swap(&mut self.masks, &mut self.next_masks);
+            turn.visited += self.order.len() as u64;
+            std::mem::swap(&mut self.current, &mut self.next);
         }
-        // The last layer's states, merged by shape (in order of first appearance).
-        merge_ends(ends);
+        self.current.ordered(&mut self.order);
+        ends.extend(self.order.iter().map(|e| (pack(e.shape, 0, 0), e.p, e.m)));
         Ok((turn.expected, turn.visited + ends.len() as u64))
     }
 
@@ -366,7 +344,7 @@ impl TurnScratch {
                 return Err(lacking);
             }
             self.index.clear();
-            self.next.clear();
+            self.labeled_next.clear();
             let share = 1.0 / (n - k) as f64;
             for &(key, p, m) in &turn.layer {
                 let (shape, acted, labels) = unpack(key);
@@ -379,48 +357,28 @@ impl TurnScratch {
                     let o = outcomes[j * tables + nibble(labels, j)];
                     let acted2 = if k + 1 == n { 0 } else { o.move_mask(acted | 1 << j) };
                     let key2 = pack(o.shape, acted2, o.move_labels(labels));
-                    let fresh = self.next.len() as u32;
+                    let fresh = self.labeled_next.len() as u32;
                     let slot = *self.index.entry(key2).or_insert(fresh) as usize;
-                    if slot == self.next.len() {
-                        self.next.push((key2, q, m + o.dsum));
+                    if slot == self.labeled_next.len() {
+                        self.labeled_next.push((key2, q, m + o.dsum));
                         if k + 1 < n && !physics.is_expanded(o.shape) {
                             lacking.push(o.shape);
                         }
                     } else {
-                        let e = &mut self.next[slot];
+                        let e = &mut self.labeled_next[slot];
                         e.1 += q;
                         e.2 = e.2.min(m + o.dsum);
                     }
                     turn.expected += q * o.dsum as f64;
                 }
             }
-            turn.visited += self.next.len() as u64;
-            std::mem::swap(&mut turn.layer, &mut self.next);
+            turn.visited += self.labeled_next.len() as u64;
+            std::mem::swap(&mut turn.layer, &mut self.labeled_next);
         }
         ends.clear();
         ends.extend_from_slice(&turn.layer);
         Ok((turn.expected, turn.visited))
     }
-}
-
-/// Merges entries of equal key (summing probabilities, keeping the smallest
-/// Σx change), keeping the order in which keys first appear.
-fn merge_ends(ends: &mut Vec<(u128, f64, i32)>) {
-    let mut order: Vec<usize> = (0..ends.len()).collect();
-    order.sort_by_key(|&i| (ends[i].0, i));
-    let mut merged: Vec<(usize, (u128, f64, i32))> = Vec::with_capacity(ends.len());
-    for i in order {
-        match merged.last_mut() {
-            Some((_, last)) if last.0 == ends[i].0 => {
-                last.1 += ends[i].1;
-                last.2 = last.2.min(ends[i].2);
-            }
-            _ => merged.push((i, ends[i])),
-        }
-    }
-    merged.sort_by_key(|&(first, _)| first);
-    ends.clear();
-    ends.extend(merged.into_iter().map(|(_, e)| e));
 }
 
 /// The exact expected change of `Σ x` over `turns` turns from the uniform

@@ -51,6 +51,7 @@ mod controller;
 mod error;
 mod fixed;
 mod graph;
+mod layer;
 mod ordered;
 mod physics;
 mod random;

@@ -204,6 +204,31 @@ impl<'c> Physics<'c> {
         Some(&self.outcomes[first as usize..first as usize + len])
     }
 
+    /// Asks the processor to fetch shape `s`'s outcomes (if known) into the
+    /// cache: the turn's next layer reads them, and that read is the
+    /// exploration's main cache miss.
+    #[inline]
+    pub fn prefetch(&self, s: ShapeId) {
+        let first = self.first[s as usize];
+        if first == u32::MAX {
+            return;
+        }
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+            let at = self.outcomes[first as usize..].as_ptr() as *const i8;
+            let len = self.n * self.controller.table_count() * std::mem::size_of::<Outcome>();
+            // SAFETY: a prefetch is only a hint; it never faults, and both
+            // addresses lie inside (or one line past) the outcomes array.
+            unsafe {
+                _mm_prefetch(at, _MM_HINT_T0);
+                if len > 64 {
+                    _mm_prefetch(at.wrapping_add(64), _MM_HINT_T0);
+                }
+            }
+        }
+    }
+
     /// Whether shape `s`'s outcomes are known.
     #[inline]
     pub fn is_expanded(&self, s: ShapeId) -> bool {
