@@ -110,13 +110,18 @@ pub(crate) fn min_mean_cycle(g: &Csr<'_>, weight: &[i32]) -> Option<MeanCycle> {
         members[c as usize].push(u as u32);
     }
     let mut best: Option<MeanCycle> = None;
+    // Each node's number inside its component (set before a component is solved).
+    let mut local = vec![0u32; g.len()];
     for (c, nodes) in members.iter().enumerate() {
         let inside = |e: usize| comp[g.target[e] as usize] == c as u32;
         let has_cycle = nodes.iter().any(|&u| g.edges(u as usize).any(inside));
         if !has_cycle {
             continue;
         }
-        let cycle = howard(g, weight, nodes, &comp, c as u32);
+        for (i, &u) in nodes.iter().enumerate() {
+            local[u as usize] = i as u32;
+        }
+        let cycle = howard(g, weight, nodes, &comp, c as u32, &local);
         if best.as_ref().is_none_or(|b| cycle.below(b)) {
             best = Some(cycle);
         }
@@ -130,27 +135,29 @@ pub(crate) fn min_mean_cycle(g: &Csr<'_>, weight: &[i32]) -> Option<MeanCycle> {
 /// cycles give each node a mean `η` and a potential `x`, and an edge that
 /// lowers `η`, or at equal `η` lowers `x`, replaces the policy's edge until
 /// none does. Means are kept as reduced fractions and compared exactly.
-fn howard(g: &Csr<'_>, weight: &[i32], nodes: &[u32], comp: &[u32], c: u32) -> MeanCycle {
-    let local: rustc_hash::FxHashMap<u32, usize> = nodes.iter().enumerate().map(|(i, &u)| (u, i)).collect();
+fn howard(g: &Csr<'_>, weight: &[i32], nodes: &[u32], comp: &[u32], c: u32, local: &[u32]) -> MeanCycle {
     let m = nodes.len();
-    // Out-edges inside the component, per local node: (local head, weight, global edge).
-    let mut out: Vec<Vec<(usize, i64, u32)>> = vec![Vec::new(); m];
-    for (i, &u) in nodes.iter().enumerate() {
+    // Out-edges inside the component, per local node (CSR): (local head, weight, global edge).
+    let mut out = Vec::new();
+    let mut start = Vec::with_capacity(m + 1);
+    start.push(0u32);
+    for &u in nodes {
         for e in g.edges(u as usize) {
             let v = g.target[e];
             if comp[v as usize] == c {
-                out[i].push((local[&v], weight[e] as i64, e as u32));
+                out.push((local[v as usize] as usize, weight[e] as i64, e as u32));
             }
         }
+        start.push(out.len() as u32);
     }
     // Start from the lightest edge out of every node.
-    let policy = out
-        .iter()
-        .map(|edges| {
+    let policy = (0..m)
+        .map(|i| {
+            let edges = &out[start[i] as usize..start[i + 1] as usize];
             (0..edges.len()).min_by_key(|&k| edges[k].1).expect("every node of a cyclic component has an edge")
         })
         .collect();
-    let mut h = Howard { nodes, out, policy, eta: vec![(0, 1); m], x: vec![0.0; m], best: None };
+    let mut h = Howard { nodes, out, start, policy, eta: vec![(0, 1); m], x: vec![0.0; m], best: None };
     for _round in 0..100_000 {
         h.evaluate();
         if !h.improve() {
@@ -163,7 +170,9 @@ fn howard(g: &Csr<'_>, weight: &[i32], nodes: &[u32], comp: &[u32], c: u32) -> M
 /// The state of Howard's algorithm on one component (local node numbers).
 struct Howard<'a> {
     nodes: &'a [u32],
-    out: Vec<Vec<(usize, i64, u32)>>,
+    /// Out-edges of local node `u`: `out[start[u]..start[u + 1]]`.
+    out: Vec<(usize, i64, u32)>,
+    start: Vec<u32>,
     policy: Vec<usize>,
     /// Each node's cycle mean as a reduced fraction (numerator, denominator > 0).
     eta: Vec<(i64, i64)>,
@@ -185,14 +194,18 @@ fn lower(a: (i64, i64), b: (i64, i64)) -> bool {
 }
 
 impl Howard<'_> {
+    fn out_of(&self, u: usize) -> &[(usize, i64, u32)] {
+        &self.out[self.start[u] as usize..self.start[u + 1] as usize]
+    }
+
     fn next(&self, u: usize) -> (usize, i64, u32) {
-        self.out[u][self.policy[u]]
+        self.out_of(u)[self.policy[u]]
     }
 
     /// The policy's cycles give η (and a candidate best cycle); potentials `x`
     /// run back along the policy's tree from each cycle.
     fn evaluate(&mut self) {
-        let m = self.out.len();
+        let m = self.policy.len();
         let mut state = vec![0u8; m]; // 0 unseen, 1 on the current walk, 2 evaluated
         let mut walk: Vec<usize> = Vec::new();
         for s in 0..m {
@@ -255,10 +268,10 @@ impl Howard<'_> {
     /// equal η) to a lower potential. Whether anything changed.
     fn improve(&mut self) -> bool {
         let mut changed = false;
-        for u in 0..self.out.len() {
+        for u in 0..self.policy.len() {
             let mut pick = self.policy[u];
             let mut eta = self.eta[u];
-            for (k, &(v, _, _)) in self.out[u].iter().enumerate() {
+            for (k, &(v, _, _)) in self.out_of(u).iter().enumerate() {
                 if lower(self.eta[v], eta) {
                     eta = self.eta[v];
                     pick = k;
@@ -270,11 +283,11 @@ impl Howard<'_> {
         if changed {
             return true;
         }
-        for u in 0..self.out.len() {
+        for u in 0..self.policy.len() {
             let eta = self.eta[u].0 as f64 / self.eta[u].1 as f64;
             let mut pick = self.policy[u];
             let mut value = self.x[u];
-            for (k, &(v, wt, _)) in self.out[u].iter().enumerate() {
+            for (k, &(v, wt, _)) in self.out_of(u).iter().enumerate() {
                 if self.eta[v] != self.eta[u] {
                     continue;
                 }
