@@ -285,24 +285,28 @@ impl BoltzmannTable {
     /// `Nop`) with one uniform draw, and returns that distribution too (for
     /// the masked gradient). The same draw as picking from
     /// [`BoltzmannTable::masked_probabilities`] with [`pick_probabilities`].
-    #[inline]
+    #[inline(always)]
     pub fn sample_masked(&mut self, o: usize, legal: ActionSet, rng: &mut SimRng) -> (Action, &[f64; NUM_ACTIONS]) {
         let u = unit(rng);
-        self.refresh(o);
-        if self.masked.is_empty() {
-            self.masked = vec![MaskedRow::default(); self.theta.len()];
-        }
-        if self.masked[o].legal != legal.bits() {
+        // A changed row (whose cache forgot its legal set) and a new legal
+        // set are one miss.
+        if self.masked.get(o).is_none_or(|m| m.legal != legal.bits() || self.dirty[o]) {
             self.remember_masked(o, legal);
         }
         let row = &self.masked[o];
         (Action::ALL[pick_sums(&row.p, &row.sums, u)], &row.p)
     }
 
+    /// Brings row `o`'s weights up to date and caches its masked
+    /// distribution under `legal`.
     #[inline(never)]
     fn remember_masked(&mut self, o: usize, legal: ActionSet) {
+        if self.masked.is_empty() {
+            self.allocate_masked();
+        }
+        self.refresh(o);
         let row = &mut self.masked[o];
-        row.p = masked(&self.weight[o], &self.theta[o], self.inv_tau, legal);
+        masked_into(&self.weight[o], &self.theta[o], self.inv_tau, legal, &mut row.p);
         // Adding an action's zero probability leaves a sum as it was, so
         // these are the sums `pick_probabilities` forms over the positive ones.
         let mut sum = 0.0;
@@ -311,6 +315,11 @@ impl BoltzmannTable {
             row.sums[a] = sum;
         }
         row.legal = legal.bits();
+    }
+
+    #[cold]
+    fn allocate_masked(&mut self) {
+        self.masked = vec![MaskedRow::default(); self.theta.len()];
     }
 
     /// The action of largest `θ[o][·]` (ties: NOP if it is among them, else the lowest index).
@@ -324,6 +333,24 @@ impl BoltzmannTable {
     }
 }
 
+/// Each 4-bit part of a legal set as four lane masks (all ones where the
+/// action is legal).
+const NIBBLE_LANES: [[u64; 4]; 16] = {
+    let mut t = [[0u64; 4]; 16];
+    let mut n = 0;
+    while n < 16 {
+        let mut a = 0;
+        while a < 4 {
+            if n >> a & 1 == 1 {
+                t[n][a] = u64::MAX;
+            }
+            a += 1;
+        }
+        n += 1;
+    }
+    t
+};
+
 /// The masked distribution from a row's cached weights. If every legal weight
 /// is tiny (the row's maximum is an illegal action far above the legal ones),
 /// the weights are recomputed relative to the legal maximum instead, so the
@@ -334,15 +361,39 @@ fn masked(
     inv_tau: f64,
     legal: ActionSet,
 ) -> [f64; NUM_ACTIONS] {
-    // Branch-free: an illegal action's weight times 0 adds nothing to the
-    // total (the legal weights are summed in the same order), and 0 divided
-    // by the total stays 0.
-    let keep: [f64; NUM_ACTIONS] = std::array::from_fn(|a| f64::from((legal.bits() >> a) & 1));
     let mut p = [0.0; NUM_ACTIONS];
+    masked_into(weight, theta, inv_tau, legal, &mut p);
+    p
+}
+
+/// [`masked`], written into `p`.
+#[inline(always)]
+fn masked_into(
+    weight: &[f64; NUM_ACTIONS],
+    theta: &[f64; NUM_ACTIONS],
+    inv_tau: f64,
+    legal: ActionSet,
+    p: &mut [f64; NUM_ACTIONS],
+) {
+    // Branch-free: an illegal action's weight is cleared to +0 by its bits
+    // (the weights are finite and non-negative, so this is the product with
+    // 0 or 1 exactly), adds nothing to the total (the legal weights are
+    // summed in the same order), and 0 divided by the total stays 0.
+    let bits = usize::from(legal.bits());
+    let (low, high) = (&NIBBLE_LANES[bits & 15], &NIBBLE_LANES[bits >> 4 & 15]);
+    let keep = |a: usize| {
+        if a < 4 {
+            low[a]
+        } else if a < 8 {
+            high[a - 4]
+        } else {
+            (bits >> 8 & 1).wrapping_neg() as u64
+        }
+    };
+    *p = std::array::from_fn(|a| f64::from_bits(weight[a].to_bits() & keep(a)));
     let mut total = 0.0;
-    for a in 0..NUM_ACTIONS {
-        p[a] = weight[a] * keep[a];
-        total += p[a];
+    for &x in p.iter() {
+        total += x;
     }
     if total < 1e-200 {
         let max = (0..NUM_ACTIONS)
@@ -357,10 +408,9 @@ fn masked(
             }
         }
     }
-    for x in &mut p {
+    for x in p {
         *x /= total;
     }
-    p
 }
 
 /// `e^x` for `x ≤ 0` (`NaN` is not expected), in plain IEEE arithmetic:
@@ -558,6 +608,41 @@ mod tests {
         for a in 0..9 {
             let f = counts[a] as f64 / n as f64;
             assert!((f - p[a]).abs() < 0.005, "action {a}: {f} vs {}", p[a]);
+        }
+    }
+
+    /// The masked distribution as first written: weights times 0 or 1.
+    fn masked_by_products(weight: &[f64; NUM_ACTIONS], legal: ActionSet) -> [f64; NUM_ACTIONS] {
+        let keep: [f64; NUM_ACTIONS] = std::array::from_fn(|a| f64::from((legal.bits() >> a) & 1));
+        let mut p = [0.0; NUM_ACTIONS];
+        let mut total = 0.0;
+        for a in 0..NUM_ACTIONS {
+            p[a] = weight[a] * keep[a];
+            total += p[a];
+        }
+        p.map(|x| x / total)
+    }
+
+    #[test]
+    fn masked_cache_is_the_masked_distribution_bit_for_bit() {
+        let mut rng = rng_from_seed(11);
+        let mut t = BoltzmannTable::new(3, 0.7);
+        for step in 0..20_000u32 {
+            let o = (step % 3) as usize;
+            if step % 7 == 0 {
+                let delta = std::array::from_fn(|_| (unit(&mut rng) - 0.5) * 4.0);
+                t.add_row(o, &delta);
+            }
+            let legal = ActionSet::from_bits((unit(&mut rng) * 512.0) as u16 | 1 << 8);
+            let want = t.masked_probabilities(o, legal);
+            t.refresh(o);
+            let weight = t.weight[o];
+            assert_eq!(want.map(f64::to_bits), masked_by_products(&weight, legal).map(f64::to_bits));
+            let mut r1 = rng.clone();
+            let u = unit(&mut r1);
+            let (a, p) = t.sample_masked(o, legal, &mut rng);
+            assert_eq!(p.map(f64::to_bits), want.map(f64::to_bits));
+            assert_eq!(a.index(), pick_probabilities(&want, u));
         }
     }
 
