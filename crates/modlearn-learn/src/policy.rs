@@ -47,8 +47,23 @@ impl std::str::FromStr for Mask {
 /// exactly 1, so their sum lies in `[1, 9]` and never overflows or underflows.
 #[inline]
 fn weights(theta: &[f64; NUM_ACTIONS], inv_tau: f64) -> [f64; NUM_ACTIONS] {
-    let max = theta.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let max = row_max(theta);
     exp_nonpositive_n(theta.map(|t| (t - max) * inv_tau))
+}
+
+/// `max θ` as `θ.fold(−∞, f64::max)` finds it (but maybe the sign of a zero
+/// maximum, which changes no difference `θ − max` but `±0 − ±0`, and `e^±0`
+/// is 1 either way). Without NaN (which `f64::max` skips, step by step) the
+/// plain comparisons pair up lane-wise.
+#[inline(always)]
+fn row_max(theta: &[f64; NUM_ACTIONS]) -> f64 {
+    let t = theta;
+    if t.iter().fold(false, |nan, x| nan | x.is_nan()) {
+        return t.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    }
+    let m = |a: f64, b: f64| if a > b { a } else { b };
+    let pairs: [f64; 4] = std::array::from_fn(|i| m(t[i], t[i + 4]));
+    m(m(m(pairs[0], pairs[2]), m(pairs[1], pairs[3])), t[8])
 }
 
 /// Running sums of weights.
@@ -105,7 +120,9 @@ pub struct BoltzmannTable {
     theta: Vec<[f64; NUM_ACTIONS]>,
     cumulative: Vec<[f64; NUM_ACTIONS]>,
     weight: Vec<[f64; NUM_ACTIONS]>,
-    dirty: Vec<bool>,
+    /// Per row, what of the cache is stale: [`STALE`], [`SUMS_STALE`] or
+    /// [`FRESH`].
+    dirty: Vec<u8>,
     masked: Vec<MaskedRow>,
     /// Whether every `θ` is a finite number. Kept exactly at almost no
     /// cost: while `bound` is far from overflowing nothing can have
@@ -127,6 +144,13 @@ struct MaskedRow {
     /// [`pick_probabilities`] adds them up.
     sums: [f64; NUM_ACTIONS],
 }
+
+/// A row's cache is up to date.
+const FRESH: u8 = 0;
+/// A row's weights are, its running sums are not.
+const SUMS_STALE: u8 = 1;
+/// A row's cache is stale (its `θ` or `τ` changed).
+const STALE: u8 = 2;
 
 /// Below this bound on `|θ|` (far from `f64::MAX ≈ 1.8e308`) no update can
 /// overflow before the bound is grown again.
@@ -158,7 +182,7 @@ impl BoltzmannTable {
             theta,
             cumulative: vec![[0.0; NUM_ACTIONS]; n],
             weight: vec![[0.0; NUM_ACTIONS]; n],
-            dirty: vec![true; n],
+            dirty: vec![STALE; n],
             masked: Vec::new(),
         }
     }
@@ -178,7 +202,7 @@ impl BoltzmannTable {
     pub fn set_tau(&mut self, tau: f64) {
         self.tau = tau;
         self.inv_tau = 1.0 / tau;
-        self.dirty.iter_mut().for_each(|d| *d = true);
+        self.dirty.iter_mut().for_each(|d| *d = STALE);
     }
 
     /// All parameters, row by row.
@@ -196,7 +220,7 @@ impl BoltzmannTable {
         self.finite &= theta.iter().all(|x| x.is_finite());
         self.bound = self.bound.max(theta.iter().fold(0.0f64, |m, x| m.max(x.abs())));
         self.theta[o] = theta;
-        self.dirty[o] = true;
+        self.dirty[o] = STALE;
     }
 
     /// Whether every parameter is a finite number (false once an update
@@ -236,23 +260,37 @@ impl BoltzmannTable {
         for a in 0..NUM_ACTIONS {
             row[a] += delta[a];
         }
-        self.dirty[o] = true;
+        self.dirty[o] = STALE;
     }
 
     /// Brings row `o`'s cache up to date.
     #[inline]
     fn refresh(&mut self, o: usize) {
-        if self.dirty[o] {
+        if self.dirty[o] != FRESH {
             self.recompute(o);
         }
     }
 
     #[inline(never)]
     fn recompute(&mut self, o: usize) {
-        let w = weights(&self.theta[o], self.inv_tau);
-        self.cumulative[o] = running_sums(&w);
-        self.weight[o] = w;
-        self.dirty[o] = false;
+        if self.dirty[o] == STALE {
+            self.update_weights(o);
+        }
+        self.cumulative[o] = running_sums(&self.weight[o]);
+        self.dirty[o] = FRESH;
+    }
+
+    /// Brings row `o`'s weights up to date (masked sampling needs no more),
+    /// its running sums only at their next use.
+    #[inline(never)]
+    fn recompute_weights(&mut self, o: usize) {
+        self.update_weights(o);
+    }
+
+    #[inline(always)]
+    fn update_weights(&mut self, o: usize) {
+        self.weight[o] = weights(&self.theta[o], self.inv_tau);
+        self.dirty[o] = SUMS_STALE;
         if let Some(m) = self.masked.get_mut(o) {
             m.legal = 0;
         }
@@ -290,7 +328,7 @@ impl BoltzmannTable {
         let u = unit(rng);
         // A changed row (whose cache forgot its legal set) and a new legal
         // set are one miss.
-        if self.masked.get(o).is_none_or(|m| m.legal != legal.bits() || self.dirty[o]) {
+        if self.masked.get(o).is_none_or(|m| m.legal != legal.bits() || self.dirty[o] == STALE) {
             self.remember_masked(o, legal);
         }
         let row = &self.masked[o];
@@ -304,7 +342,9 @@ impl BoltzmannTable {
         if self.masked.is_empty() {
             self.allocate_masked();
         }
-        self.refresh(o);
+        if self.dirty[o] == STALE {
+            self.recompute_weights(o);
+        }
         let row = &mut self.masked[o];
         masked_into(&self.weight[o], &self.theta[o], self.inv_tau, legal, &mut row.p);
         // Adding an action's zero probability leaves a sum as it was, so
@@ -591,6 +631,12 @@ mod tests {
             x -= 0.001_234_567;
         }
         assert_eq!(exp_nonpositive(0.0), 1.0);
+        // The weights' maximum may be either zero (see `weights`).
+        assert_eq!(exp_nonpositive(-0.0).to_bits(), 1.0f64.to_bits());
+        let signed_zeros = [0.0, -0.0, -1.5, 0.0, -0.0, -3.0, -0.0, 0.0, -2.0];
+        let scan = signed_zeros.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let scanned = exp_nonpositive_n(signed_zeros.map(|t| (t - scan) * 0.3));
+        assert_eq!(weights(&signed_zeros, 0.3).map(f64::to_bits), scanned.map(f64::to_bits));
         assert_eq!(exp_nonpositive(f64::NEG_INFINITY), 0.0);
     }
 
