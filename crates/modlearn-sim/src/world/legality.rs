@@ -167,8 +167,10 @@ impl World {
 
     /// [`World::decide_open`] when the required cells lie in several ring
     /// pieces: `targets` are the open moves whose target touches some
-    /// module, `near` those modules (step 2 of the module docs).
-    #[inline(never)]
+    /// module, `near` those modules (step 2 of the module docs). Inlined:
+    /// a call of its own cost its callers more (the arguments through the
+    /// stack) than its code costs the plain move's path.
+    #[inline]
     fn decide_cut(&mut self, p: Pos, c: usize, targets: u8, near: &[u32; 8], required: &RequiredPieces) -> u8 {
         self.search.cuts += 1;
         let lattice = &self.lattice;
