@@ -72,7 +72,10 @@ pub struct Progress {
 }
 
 /// Explores every turn-boundary state reachable from `starts` (each given
-/// as (shape, labels)). `labeled`: per-module tables, the labels are module ids.
+/// as (shape, labels)), breadth first, the turns of each chunk of states in
+/// parallel on the current rayon pool (see [`turns_of`]); the graph is the
+/// same at any thread count. `labeled`: per-module tables, the labels are
+/// module ids.
 pub(crate) fn explore(
     physics: &mut Physics<'_>,
     n: usize,
@@ -136,7 +139,6 @@ pub(crate) fn explore(
         b = chunk.end;
     }
     g.intra_states = visited as usize;
-
     progress(Progress { stage: "exploring", done: b as u64, known: g.keys.len() as u64, states: visited });
     Ok(g)
 }
