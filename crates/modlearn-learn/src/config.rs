@@ -9,6 +9,7 @@ use crate::counts::Credit;
 use crate::error::LearnError;
 use crate::family::BaselineScope;
 use crate::gaps::{Comm, GapsOptions, Normalize};
+use crate::obs_baseline::BaselinePer;
 use crate::policy::Mask;
 use crate::qlearn::QParams;
 use crate::stages::{LastStage, StageEnd, StageRestart};
@@ -269,6 +270,11 @@ pub struct LearnConfig {
     /// On a world family: one reward baseline for the run, or one per world
     /// (no effect on one world, or without a baseline).
     pub baseline_scope: BaselineScope,
+    /// One reward baseline per learner (`run`, the default) or one per
+    /// observation of each table (`observation`; needs `baseline > 0`; see
+    /// `docs/learning.md`). On a world family the per-observation baselines
+    /// are shared by all worlds.
+    pub baseline_per: BaselinePer,
 }
 
 /// A named set of ingredients (`modlearn train --preset NAME`).
@@ -340,6 +346,7 @@ impl Default for LearnConfig {
             init: Init::Zero,
             init_strength: DEFAULT_INIT_STRENGTH,
             baseline_scope: BaselineScope::Run,
+            baseline_per: BaselinePer::Run,
         }
     }
 }
@@ -438,6 +445,7 @@ impl LearnConfig {
             tau_end: self.tau_end,
             tau_end_start: self.tau_end_start,
             tau_end_episodes: self.tau_end_episodes,
+            baseline_per: self.baseline_per,
         }
     }
 
@@ -461,6 +469,13 @@ impl LearnConfig {
         positive("alpha", self.alpha)?;
         positive("tau", self.tau)?;
         in_unit("baseline", self.baseline, false)?;
+        if self.baseline_per == BaselinePer::Observation && self.baseline == 0.0 && self.algo != Algo::QLearning {
+            return Err(LearnError::BadParameter {
+                name: "baseline",
+                value: 0.0,
+                expected: "a rate in (0, 1] when baseline_per = observation",
+            });
+        }
         in_unit("share_params", self.share_params, false)?;
         if self.algo == Algo::Igaps {
             in_unit("stage_soften", self.stage_soften, true)?;
@@ -543,6 +558,8 @@ pub struct LearnOverrides {
     pub share_params: Option<f64>,
     /// `baseline_scope`.
     pub baseline_scope: Option<BaselineScope>,
+    /// `baseline_per`.
+    pub baseline_per: Option<BaselinePer>,
     /// `q.epsilon`.
     pub epsilon: Option<f64>,
     /// `q.gamma`.
@@ -601,6 +618,7 @@ impl LearnOverrides {
         set(&mut config.share_reward, &self.share_reward);
         set(&mut config.share_params, &self.share_params);
         set(&mut config.baseline_scope, &self.baseline_scope);
+        set(&mut config.baseline_per, &self.baseline_per);
         set(&mut config.q.epsilon, &self.epsilon);
         set(&mut config.q.gamma, &self.gamma);
         set(&mut config.q.alpha, &self.q_alpha);

@@ -17,6 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::LearnError;
 use crate::gaps::{Normalize, REFERENCE_VISITS};
+use crate::obs_baseline::ObservationBaselines;
 use crate::policy::{BoltzmannTable, Mask};
 
 /// Which reward each visit of an episode is credited with (option `credit`).
@@ -68,7 +69,8 @@ pub(crate) struct EpisodeCounts {
     expected: Vec<[f64; NUM_ACTIONS]>,
     visited: Vec<u32>,
     /// `credit = to-go`: `Σ Y_t` per row and action taken (`CY`), per row
-    /// (`NY`, without masking) or weighted by the masked `π_t` (`EY`).
+    /// (`NY`, without masking or with per-observation baselines) or weighted
+    /// by the masked `π_t` (`EY`).
     to_go: Option<ToGo>,
 }
 
@@ -92,14 +94,16 @@ pub(crate) struct Step {
 }
 
 impl EpisodeCounts {
-    pub(crate) fn new(obs_size: usize, mask: Mask, credit: Credit) -> EpisodeCounts {
+    /// Counts for a table of `obs_size` rows; `row_sums` keeps `NY` with
+    /// masking too (per-observation baselines need each row's mean `Y_t`).
+    pub(crate) fn new(obs_size: usize, mask: Mask, credit: Credit, row_sums: bool) -> EpisodeCounts {
         let expected = match mask {
             Mask::None => Vec::new(),
             Mask::Illegal => vec![[0.0; NUM_ACTIONS]; obs_size],
         };
         let to_go = (credit == Credit::ToGo).then(|| ToGo {
             cy: vec![[0.0; NUM_ACTIONS]; obs_size],
-            ny: if mask == Mask::None { vec![0.0; obs_size] } else { Vec::new() },
+            ny: if mask == Mask::None || row_sums { vec![0.0; obs_size] } else { Vec::new() },
             ey: if mask == Mask::Illegal { vec![[0.0; NUM_ACTIONS]; obs_size] } else { Vec::new() },
         });
         EpisodeCounts {
@@ -139,13 +143,13 @@ impl EpisodeCounts {
     pub(crate) fn record_progress(&mut self, o: usize, a: Action, y: f64, p: Option<&[f64; NUM_ACTIONS]>) {
         let Some(t) = &mut self.to_go else { return };
         t.cy[o][a.index()] += y;
-        match p {
-            None => t.ny[o] += y,
-            Some(p) => {
-                let ey = &mut t.ey[o];
-                for a in 0..NUM_ACTIONS {
-                    ey[a] += y * p[a];
-                }
+        if let Some(ny) = t.ny.get_mut(o) {
+            *ny += y;
+        }
+        if let Some(p) = p {
+            let ey = &mut t.ey[o];
+            for a in 0..NUM_ACTIONS {
+                ey[a] += y * p[a];
             }
         }
     }
@@ -157,34 +161,58 @@ impl EpisodeCounts {
 
     /// Applies the episode's update to every visited row (see the module
     /// docs), the step scaled as `normalize` says; adds the visits to
-    /// `visits`, and clears the counts for the next episode.
+    /// `visits`, and clears the counts for the next episode. With
+    /// per-observation baselines (`per_obs`), row `o` uses `R − b_o` and then
+    /// takes this episode's mean credited return of `o` into `b_o`
+    /// (`crate::obs_baseline`).
     pub(crate) fn apply_normalized(
         &mut self,
         table: &mut BoltzmannTable,
         step: Step,
         normalize: Normalize,
         visits: &mut [u64],
+        mut per_obs: Option<&mut ObservationBaselines>,
     ) {
         let masked = !self.expected.is_empty();
+        let total = if normalize == Normalize::Episode { self.total_visits() } else { 0 };
+        let scale = |coefficient: f64| match normalize {
+            Normalize::Episode if total != 0 => coefficient * REFERENCE_VISITS / total as f64,
+            _ => coefficient,
+        };
         // `credit = episode` multiplies the gradient by `α_t (R − b)`, as the
         // paper's formula reads; `to-go` gathers `R (C − πN) − (CY − π NY)`.
         let (coefficient, reward) = match &self.to_go {
             None => (step.alpha * step.advantage, 1.0),
             Some(_) => (step.alpha, step.reward),
         };
-        let coefficient = match normalize {
-            Normalize::Episode => {
-                let total = self.total_visits();
-                if total == 0 { coefficient } else { coefficient * REFERENCE_VISITS / total as f64 }
-            }
-            _ => coefficient,
-        };
+        let coefficient = scale(coefficient);
+        // With per-observation baselines a row's `credit = episode`
+        // coefficient is `α_t (R − b_o)`: some rows may step while others do not.
+        let stepped = (per_obs.is_some() && step.alpha != 0.0) || coefficient != 0.0;
         // The largest change of any θ, for the table's finiteness bookkeeping.
         let mut largest = 0.0f64;
         for &o in &self.visited {
             let o = o as usize;
             let n = self.n[o];
             visits[o] += n as u64;
+            let (coefficient, reward) = match per_obs.as_deref_mut() {
+                None => (coefficient, reward),
+                Some(b) => {
+                    let b_o = b.get(o);
+                    match &self.to_go {
+                        None => {
+                            // `observation-offset`: `c_o` learns the run baseline's leftover `R − b`.
+                            let credited = if b.offset { step.advantage } else { step.reward };
+                            b.push(o, credited);
+                            (scale(step.alpha * (credited - b_o)), 1.0)
+                        }
+                        Some(t) => {
+                            b.push(o, step.reward - t.ny[o] / n as f64);
+                            (coefficient, step.reward - b_o)
+                        }
+                    }
+                }
+            };
             // A zero step leaves θ unchanged, so the row's cache stays valid.
             if coefficient != 0.0 {
                 let k = if normalize == Normalize::Row { coefficient / n as f64 } else { coefficient };
@@ -229,12 +257,13 @@ impl EpisodeCounts {
                 t.cy[o] = [0.0; NUM_ACTIONS];
                 if masked {
                     t.ey[o] = [0.0; NUM_ACTIONS];
-                } else {
-                    t.ny[o] = 0.0;
+                }
+                if let Some(ny) = t.ny.get_mut(o) {
+                    *ny = 0.0;
                 }
             }
         }
-        if coefficient != 0.0 {
+        if stepped {
             // A NaN change leaves `largest` NaN, which the bookkeeping checks too.
             table.note_steps(largest, self.visited.iter().map(|&o| o as usize));
         }

@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::counts::{Credit, EpisodeCounts, Step, choose};
 use crate::error::LearnError;
+use crate::obs_baseline::{BaselinePer, ObservationBaselines};
 use crate::policy::{BoltzmannTable, Mask};
 
 /// How the GAPS step is scaled by the episode's visits (option `normalize`).
@@ -92,6 +93,9 @@ pub struct GapsOptions {
     pub tau_end_start: u64,
     /// The length of the sharpening, in episodes.
     pub tau_end_episodes: u64,
+    /// One baseline per learner, or one per observation of each table
+    /// (`crate::obs_baseline`; needs `baseline > 0`).
+    pub baseline_per: BaselinePer,
 }
 
 impl GapsOptions {
@@ -130,6 +134,17 @@ impl GapsOptions {
         }
         let f = ((t - self.tau_end_start) as f64 / self.tau_end_episodes.max(1) as f64).min(1.0);
         Some((1.0 - f) + f * tau / self.tau_end)
+    }
+
+    /// Whether each observation keeps its own baseline (or offset).
+    pub fn per_observation(&self) -> bool {
+        self.baseline > 0.0 && self.baseline_per != BaselinePer::Run
+    }
+
+    /// Per-observation baselines for a table of `obs_size` rows, if they are on.
+    pub(crate) fn observation_baselines(&self, obs_size: usize) -> Option<ObservationBaselines> {
+        let offset = self.baseline_per == BaselinePer::ObservationOffset;
+        self.per_observation().then(|| ObservationBaselines::new(obs_size, self.baseline, offset))
     }
 
     fn tau_scheduled(&self) -> bool {
@@ -188,9 +203,14 @@ impl LearnerState {
         Step { alpha: a, advantage, reward }
     }
 
-    /// The baseline credited to an episode about to run (0 when off).
+    /// The baseline credited to an episode about to run (0 when off, or
+    /// when each observation has its own in place of the run's).
     fn baseline_now(&self, options: &GapsOptions) -> f64 {
-        if options.baseline > 0.0 { self.baseline.mean } else { 0.0 }
+        if options.baseline > 0.0 && options.baseline_per != BaselinePer::Observation {
+            self.baseline.mean
+        } else {
+            0.0
+        }
     }
 }
 
@@ -242,6 +262,8 @@ pub struct Gaps {
     options: GapsOptions,
     state: LearnerState,
     progress: Progress,
+    /// With `baseline_per = observation`: `b_o` for every row.
+    obs_baselines: Option<ObservationBaselines>,
 }
 
 impl Gaps {
@@ -255,7 +277,7 @@ impl Gaps {
     pub fn with_table(table: BoltzmannTable, alpha: f64, mask: Mask) -> Gaps {
         let n = table.obs_size();
         Gaps {
-            counts: EpisodeCounts::new(n, mask, Credit::Episode),
+            counts: EpisodeCounts::new(n, mask, Credit::Episode, false),
             visits: vec![0; n],
             tau: table.tau(),
             table,
@@ -264,14 +286,17 @@ impl Gaps {
             options: GapsOptions::default(),
             state: LearnerState::default(),
             progress: Progress::default(),
+            obs_baselines: None,
         }
     }
 
     /// The same learner with the given options.
     pub fn with_options(mut self, options: GapsOptions) -> Gaps {
-        if options.credit != self.options.credit {
-            self.counts = EpisodeCounts::new(self.table.obs_size(), self.mask, options.credit);
+        let n = self.table.obs_size();
+        if options.credit != self.options.credit || options.per_observation() != self.options.per_observation() {
+            self.counts = EpisodeCounts::new(n, self.mask, options.credit, options.per_observation());
         }
+        self.obs_baselines = options.observation_baselines(n);
         self.options = options;
         self.sync_tau();
         self
@@ -295,6 +320,19 @@ impl Gaps {
     /// Sets the baseline's rate `β` (a world family's per-world baselines).
     pub(crate) fn set_baseline_rate(&mut self, rate: f64) {
         self.options.baseline = rate;
+    }
+
+    /// With `baseline_per = observation`: every row's baseline `b_o`.
+    pub fn observation_baselines(&self) -> Option<&[Baseline]> {
+        self.obs_baselines.as_ref().map(|b| b.rows.as_slice())
+    }
+
+    pub(crate) fn observation_baselines_ref(&self) -> Option<&ObservationBaselines> {
+        self.obs_baselines.as_ref()
+    }
+
+    pub(crate) fn observation_baselines_mut(&mut self) -> Option<&mut ObservationBaselines> {
+        self.obs_baselines.as_mut()
     }
 
     /// Restores the state beyond the table (resume).
@@ -354,6 +392,9 @@ impl Gaps {
         }
         if restart {
             self.state = LearnerState::default();
+            if let Some(b) = &mut self.obs_baselines {
+                b.reset();
+            }
             self.sync_tau();
         }
     }
@@ -361,7 +402,8 @@ impl Gaps {
     /// Applies the update for the episode just run with global reward `reward`.
     pub fn update(&mut self, reward: f64) {
         let step = self.state.take_episode(&self.options, self.alpha, self.tau, reward);
-        self.counts.apply_normalized(&mut self.table, step, self.options.normalize, &mut self.visits);
+        let per_obs = self.obs_baselines.as_mut();
+        self.counts.apply_normalized(&mut self.table, step, self.options.normalize, &mut self.visits, per_obs);
         self.sync_tau();
     }
 }
@@ -459,6 +501,8 @@ pub struct Dgaps {
     motion: MotionModel,
     pending: Option<(f64, Vec<i32>)>,
     progress: Vec<Progress>,
+    /// With `baseline_per = observation`: each module's `b_o` for every row.
+    obs_baselines: Vec<ObservationBaselines>,
 }
 
 impl Dgaps {
@@ -469,7 +513,7 @@ impl Dgaps {
 
     /// One learner per given table (module `m` gets `tables[m]`).
     pub fn with_tables(tables: Vec<BoltzmannTable>, alpha: f64, mask: Mask) -> Dgaps {
-        let counts = tables.iter().map(|t| EpisodeCounts::new(t.obs_size(), mask, Credit::Episode)).collect();
+        let counts = tables.iter().map(|t| EpisodeCounts::new(t.obs_size(), mask, Credit::Episode, false)).collect();
         let visits = tables.iter().map(|t| vec![0; t.obs_size()]).collect();
         let states = vec![LearnerState::default(); tables.len()];
         let tau = tables.first().map_or(1.0, |t| t.tau());
@@ -487,6 +531,7 @@ impl Dgaps {
             motion: MotionModel::Free,
             pending: None,
             progress: Vec::new(),
+            obs_baselines: Vec::new(),
         }
     }
 
@@ -498,10 +543,15 @@ impl Dgaps {
 
     /// The same learners with the given options.
     pub fn with_options(mut self, options: GapsOptions) -> Dgaps {
-        if options.credit != self.options.credit {
-            self.counts =
-                self.tables.iter().map(|t| EpisodeCounts::new(t.obs_size(), self.mask, options.credit)).collect();
+        let per_obs = options.per_observation();
+        if options.credit != self.options.credit || per_obs != self.options.per_observation() {
+            self.counts = self
+                .tables
+                .iter()
+                .map(|t| EpisodeCounts::new(t.obs_size(), self.mask, options.credit, per_obs))
+                .collect();
         }
+        self.obs_baselines = self.tables.iter().filter_map(|t| options.observation_baselines(t.obs_size())).collect();
         self.options = options;
         self.sync_tau();
         self
@@ -535,6 +585,20 @@ impl Dgaps {
     /// Sets the baselines' rate `β` (a world family's per-world baselines).
     pub(crate) fn set_baseline_rate(&mut self, rate: f64) {
         self.options.baseline = rate;
+    }
+
+    /// With `baseline_per = observation`: each module's row baselines `b_o`
+    /// (empty when off).
+    pub fn observation_baselines(&self) -> Vec<&[Baseline]> {
+        self.obs_baselines.iter().map(|b| b.rows.as_slice()).collect()
+    }
+
+    pub(crate) fn observation_baselines_ref(&self) -> &[ObservationBaselines] {
+        &self.obs_baselines
+    }
+
+    pub(crate) fn observation_baselines_mut(&mut self) -> &mut [ObservationBaselines] {
+        &mut self.obs_baselines
     }
 
     /// Restores the modules' states (resume).
@@ -591,7 +655,14 @@ impl Dgaps {
     fn apply(&mut self, rewards: &[f64]) {
         for m in 0..rewards.len() {
             let step = self.states[m].take_episode(&self.options, self.alpha, self.tau, rewards[m]);
-            self.counts[m].apply_normalized(&mut self.tables[m], step, self.options.normalize, &mut self.visits[m]);
+            let per_obs = self.obs_baselines.get_mut(m);
+            self.counts[m].apply_normalized(
+                &mut self.tables[m],
+                step,
+                self.options.normalize,
+                &mut self.visits[m],
+                per_obs,
+            );
         }
         self.sync_tau();
     }

@@ -57,6 +57,7 @@ mod error;
 mod family;
 mod gaps;
 pub mod limits;
+mod obs_baseline;
 mod policy;
 mod policy_file;
 mod qlearn;
@@ -83,6 +84,7 @@ pub use family::{
     BaselineScope, FamilyCheckpoint, FamilyWorld, MAX_FAMILY, WorldFamily, family_observation, parse_sizes,
 };
 pub use gaps::{Baseline, Comm, Dgaps, DgapsReward, Gaps, GapsOptions, LearnerState, Normalize, REFERENCE_VISITS};
+pub use obs_baseline::BaselinePer;
 pub use policy::{BoltzmannTable, Mask, softmax};
 pub use policy_file::{
     EvalMode, POLICY_FORMAT, POLICY_VERSION, PolicyController, PolicyFile, PolicyTable, TableKind, TrainedIn,

@@ -9,6 +9,7 @@ use crate::convergence::{Convergence, ConvergenceParams, ConvergenceReport, bloc
 use crate::error::LearnError;
 use crate::family::{FamilyCheckpoint, FamilyWorlds, WorldFamily};
 use crate::gaps::{Baseline, Dgaps, Gaps, LearnerState};
+use crate::obs_baseline::ObservationBaselines;
 use crate::policy::BoltzmannTable;
 use crate::policy_file::{POLICY_FORMAT, POLICY_VERSION, PolicyFile, PolicyTable, TableKind};
 use crate::qlearn::QLearning;
@@ -139,6 +140,10 @@ pub struct Checkpoint {
     /// checkpoints written before the state existed: a fresh state).
     #[serde(default)]
     pub learner_states: Vec<[u64; 3]>,
+    /// With `baseline_per = observation`: each table's per-observation
+    /// baselines, `[mean as f64::to_bits, count]` per observation (absent otherwise).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub observation_baselines: Vec<Vec<[u64; 2]>>,
     /// The world family of a run on more than one world (absent otherwise;
     /// `spec` is then its largest robot's world).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -516,6 +521,14 @@ impl Trainer {
         }
     }
 
+    fn observation_baseline_bits(&self) -> Vec<Vec<[u64; 2]>> {
+        match &self.learner {
+            Learner::Gaps(l) => l.observation_baselines_ref().map(ObservationBaselines::bits).into_iter().collect(),
+            Learner::Dgaps(l) => l.observation_baselines_ref().iter().map(ObservationBaselines::bits).collect(),
+            Learner::Q(_) => Vec::new(),
+        }
+    }
+
     fn tables(&self) -> (Vec<&[[f64; NUM_ACTIONS]]>, Vec<&[u64]>) {
         match &self.learner {
             Learner::Gaps(l) => (vec![l.table().theta()], vec![l.visits()]),
@@ -546,6 +559,7 @@ impl Trainer {
             stages: self.stages().to_vec(),
             finished: self.is_finished(),
             learner_states: self.learner_states(),
+            observation_baselines: self.observation_baseline_bits(),
             family: self.family.as_ref().map(|f| FamilyCheckpoint {
                 worlds: f.family().clone(),
                 current: f.current(),
@@ -636,6 +650,7 @@ impl Trainer {
                 *l.visits_mut() = visits.collect();
             }
         }
+        t.restore_observation_baselines(&c.observation_baselines)?;
         if let Some(g) = &mut t.igaps {
             let stages = c.stages;
             let consistent = !stages.is_empty()
@@ -658,6 +673,23 @@ impl Trainer {
             return Err(bad("IGAPS stage state in a checkpoint of another algorithm"));
         }
         Ok(t)
+    }
+
+    /// Puts a checkpoint's per-observation baselines into the learner: one
+    /// list per table with `baseline_per = observation`, none otherwise.
+    fn restore_observation_baselines(&mut self, bits: &[Vec<[u64; 2]>]) -> Result<(), LearnError> {
+        let slots: Vec<&mut ObservationBaselines> = match &mut self.learner {
+            Learner::Gaps(l) => l.observation_baselines_mut().into_iter().collect(),
+            Learner::Dgaps(l) => l.observation_baselines_mut().iter_mut().collect(),
+            Learner::Q(_) => Vec::new(),
+        };
+        if bits.len() != slots.len() {
+            return Err(bad(format!("{} tables of observation baselines, expected {}", bits.len(), slots.len())));
+        }
+        for (slot, b) in slots.into_iter().zip(bits) {
+            slot.set_bits(b).map_err(bad)?;
+        }
+        Ok(())
     }
 
     /// Continues a run from a checkpoint with the spec (or family) and config stored in it.

@@ -2,7 +2,8 @@
 //! presets) against hand-computed values.
 
 use modlearn_learn::{
-    Algo, Baseline, Gaps, GapsOptions, LearnConfig, LearnerState, Mask, Normalize, Preset, Trainer, WorldSpec,
+    Algo, Baseline, BaselinePer, Gaps, GapsOptions, LearnConfig, LearnerState, Mask, Normalize, Preset, Trainer,
+    WorldSpec,
 };
 use modlearn_sim::{Action, ModuleOrder, Pos, World, WorldConfig, default_shape, rng_from_seed};
 
@@ -48,6 +49,25 @@ fn baseline_update_matches_a_hand_computed_episode() {
     hand_episode(&mut gaps);
     assert_theta(&gaps, &expected(|_| 0.1 * (-0.5 - 1.5)));
     assert_eq!(gaps.state(), LearnerState { episodes: 2, baseline: Baseline { mean: 0.5, count: 2 } });
+}
+
+/// Per-observation baselines start at 0: the hand episode steps by `α R`
+/// (as without a baseline), and each visited observation's `b_o` becomes
+/// `R` (its first episode); the others stay unvisited. The next episode's
+/// step would use those `b_o` (the rule is tested by hand in the crate).
+#[test]
+fn per_observation_baselines_learn_from_their_own_visits() {
+    let options = GapsOptions { baseline: 0.25, baseline_per: BaselinePer::Observation, ..GapsOptions::default() };
+    let mut gaps = Gaps::new(256, 0.1, 1.0, Mask::None).with_options(options);
+    hand_episode(&mut gaps);
+    assert_theta(&gaps, &expected(|_| 0.1 * -0.5));
+    let b = gaps.observation_baselines().expect("per-observation baselines");
+    for (o, row) in b.iter().enumerate() {
+        let want = if [120, 60, 57].contains(&o) { Baseline { mean: -0.5, count: 1 } } else { Baseline::default() };
+        assert_eq!(*row, want, "b_{o}");
+    }
+    // Off (the default), there are none.
+    assert!(Gaps::new(256, 0.1, 1.0, Mask::None).observation_baselines().is_none());
 }
 
 /// Row normalisation divides each row's step by its visits.

@@ -1,8 +1,8 @@
 //! The training driver: determinism, resume, IGAPS stages, policies, bad input.
 
 use modlearn_learn::{
-    Algo, Checkpoint, Convergence, EvalMode, Exploration, LearnConfig, LearnError, Mask, Normalize, PolicyFile, Preset,
-    ShapeSpec, Trainer, WorldSpec, extract_rules, rules_to_table,
+    Algo, BaselinePer, Checkpoint, Convergence, EvalMode, Exploration, LearnConfig, LearnError, Mask, Normalize,
+    PolicyFile, Preset, ShapeSpec, StageRestart, Trainer, WorldSpec, extract_rules, rules_to_table,
 };
 use modlearn_sim::{ObservationMode, Pos, WorldConfig, rng_from_seed};
 
@@ -56,6 +56,20 @@ fn ingredient_configs() -> Vec<LearnConfig> {
     d.normalize = Normalize::Episode;
     d.share_reward = 0;
     out.push(d);
+    // Per-observation baselines: GAPS (to-go, masked), DGAPS (episode credit,
+    // gossip), IGAPS with stages that restart them.
+    let per_obs: Vec<LearnConfig> = out[..3]
+        .iter()
+        .map(|c| {
+            let mut c = c.clone();
+            c.baseline_per = BaselinePer::Observation;
+            if c.algo == Algo::Igaps {
+                c.stage_restart = StageRestart::Schedules;
+            }
+            c
+        })
+        .collect();
+    out.extend(per_obs);
     out
 }
 
