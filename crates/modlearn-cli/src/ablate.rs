@@ -13,8 +13,8 @@ use modlearn_gaits::Gait;
 use modlearn_learn::stats;
 use modlearn_learn::{
     Algo, BEST_BASELINE, BEST_SHARE_PARAMS, BEST_SHARE_REWARD, BEST_STAGE_SOFTEN, BEST_TAU_END, BEST_TAU_END_EPISODES,
-    BEST_TAU_END_START, BEST_TAU_EPISODES, BEST_TAU_START, Credit, Init, LastStage, LearnConfig, Mask, Normalize,
-    Preset, StageEnd, StageRestart, WorldSpec, block_means,
+    BEST_TAU_END_START, BEST_TAU_EPISODES, BEST_TAU_START, BaselinePer, Credit, Init, LastStage, LearnConfig, Mask,
+    Normalize, Preset, StageEnd, StageRestart, WorldSpec, block_means,
 };
 use modlearn_sim::{MotionModel, ObservationMode, rng_from_seed};
 use std::fmt::Write as _;
@@ -101,6 +101,18 @@ fn gaps_ingredients() -> Vec<Ingredient> {
             on: |c| c.baseline = BEST_BASELINE,
             off: |c| c.baseline = 0.0,
             is_on: |c| c.baseline > 0.0,
+        },
+        Ingredient {
+            // Per-observation baselines need a rate: the paper's GAPS gets the preset's.
+            name: format!("baseline per observation (β = {BEST_BASELINE})"),
+            on: |c| {
+                c.baseline_per = BaselinePer::Observation;
+                if c.baseline == 0.0 {
+                    c.baseline = BEST_BASELINE;
+                }
+            },
+            off: |c| c.baseline_per = BaselinePer::Run,
+            is_on: |c| c.baseline_per == BaselinePer::Observation,
         },
         Ingredient {
             name: "credit = to-go".into(),

@@ -74,6 +74,12 @@ pub struct TrainArgs {
     /// or one per world (world; --preset best) [default: run]
     #[arg(long)]
     pub baseline_scope: Option<modlearn_learn::BaselineScope>,
+    /// What the reward baseline is kept per: run (one b per learner, the
+    /// default) or observation (each observation o its own b_o, learned at
+    /// rate β from the returns credited to o's visits; needs --baseline > 0,
+    /// which --preset best sets) [default: run]
+    #[arg(long)]
+    pub baseline_per: Option<modlearn_learn::BaselinePer>,
     /// Q-learning: exploration rate ε of ε-greedy [default: 0.1]
     #[arg(long, allow_negative_numbers = true)]
     pub epsilon: Option<f64>,
@@ -328,6 +334,7 @@ impl TrainArgs {
             ("--share-reward", self.share_reward.is_some()),
             ("--share-params", self.share_params.is_some()),
             ("--baseline-scope", self.baseline_scope.is_some()),
+            ("--baseline-per", self.baseline_per.is_some()),
             ("--epsilon", self.epsilon.is_some()),
             ("--gamma", self.gamma.is_some()),
             ("--q-alpha", self.q_alpha.is_some()),
@@ -421,6 +428,7 @@ impl TrainArgs {
             share_reward: self.share_reward,
             share_params: self.share_params,
             baseline_scope: self.baseline_scope,
+            baseline_per: self.baseline_per,
             epsilon: self.epsilon,
             gamma: self.gamma,
             q_alpha: self.q_alpha,

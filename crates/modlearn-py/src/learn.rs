@@ -56,6 +56,7 @@ pub struct LearnOpts {
     /// side reads the file).
     pub init_policy_json: Option<String>,
     pub baseline_scope: Option<String>,
+    pub baseline_per: Option<String>,
 }
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
@@ -89,6 +90,7 @@ impl LearnOpts {
             share_reward: self.share_reward,
             share_params: self.share_params,
             baseline_scope: parse(&self.baseline_scope)?,
+            baseline_per: parse(&self.baseline_per)?,
             epsilon: self.epsilon,
             gamma: self.gamma,
             q_alpha: self.q_alpha,

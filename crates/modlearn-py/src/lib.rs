@@ -27,7 +27,7 @@ use setup::WorldOpts;
     preset=None, baseline=None, alpha_decay=None, tau_start=None, tau_episodes=None, normalize=None,
     share_reward=None, share_params=None, stage_min_episodes=None, stage_end=None, stage_restart=None,
     last_stage=None, stage_soften=None, credit=None, tau_end=None, tau_end_start=None, tau_end_episodes=None,
-    init=None, init_strength=None, init_policy_json=None, baseline_scope=None,
+    init=None, init_strength=None, init_policy_json=None, baseline_scope=None, baseline_per=None,
     modules=None, turns=None, motion=None, order=None, observation=None, ground=None, timing=None, scenario=None,
     scenarios=None, sizes=None, sizes_text=None))]
 #[allow(clippy::too_many_arguments)]
@@ -70,6 +70,7 @@ fn train(
     init_strength: Option<f64>,
     init_policy_json: Option<String>,
     baseline_scope: Option<String>,
+    baseline_per: Option<String>,
     modules: Option<usize>,
     turns: Option<u32>,
     motion: Option<String>,
@@ -124,6 +125,7 @@ fn train(
         init_strength,
         init_policy_json,
         baseline_scope,
+        baseline_per,
     };
     learn::train(
         py,

@@ -66,8 +66,9 @@ def train(
     ``epsilon``, ``gamma``, ``q_alpha``, ``exploration``, ``schedule``,
     ``stage_budget``, ``block``, and the ``best`` preset's ``preset``,
     ``baseline``, ``alpha_decay``, ``tau_start``, ``tau_episodes``,
-    ``normalize``, ``share_reward``, ``share_params``, ``baseline_scope``, and
-    ``credit``, ``tau_end``, ``tau_end_start``, ``tau_end_episodes``; see
+    ``normalize``, ``share_reward``, ``share_params``, ``baseline_scope``,
+    ``baseline_per``, and ``credit``, ``tau_end``, ``tau_end_start``,
+    ``tau_end_episodes``; see
     docs/learning.md). ``init`` is where θ starts (``"zero"``,
     ``"hand-fast"``, ``"hand-shape"`` at ``init_strength``, or
     ``"policy:FILE"``, a saved policy file). The GIL is released while

@@ -48,12 +48,13 @@ LEARN_KEYS = (
     "init",
     "init_strength",
     "baseline_scope",
+    "baseline_per",
 )
 
 _STR_KEYS = {
     "motion", "order", "observation", "ground", "timing", "algo", "mask", "exploration", "preset", "normalize",
     "credit", "init", "stage_end", "stage_restart", "last_stage",
-    "baseline_scope",
+    "baseline_scope", "baseline_per",
 }
 _UINT_KEYS = {
     "modules", "turns", "stage_budget", "block", "episodes", "threads", "seed",

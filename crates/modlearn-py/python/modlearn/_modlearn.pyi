@@ -166,6 +166,7 @@ def train(
     init_strength: Optional[float] = None,
     init_policy_json: Optional[str] = None,
     baseline_scope: Optional[str] = None,
+    baseline_per: Optional[str] = None,
     modules: Optional[int] = None,
     turns: Optional[int] = None,
     motion: Optional[str] = None,
