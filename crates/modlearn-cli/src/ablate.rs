@@ -88,6 +88,24 @@ fn thousands(n: u64) -> String {
     out
 }
 
+/// Per-observation offsets on the run's baseline (`baseline_per =
+/// observation-offset`; the pure per-observation baseline is far worse with
+/// reward-to-go credit, `docs/learning.md`). They need a rate: the paper's
+/// GAPS gets the preset's.
+fn observation_offsets() -> Ingredient {
+    Ingredient {
+        name: format!("baseline_per = observation-offset (β = {BEST_BASELINE})"),
+        on: |c| {
+            c.baseline_per = BaselinePer::ObservationOffset;
+            if c.baseline == 0.0 {
+                c.baseline = BEST_BASELINE;
+            }
+        },
+        off: |c| c.baseline_per = BaselinePer::Run,
+        is_on: |c| c.baseline_per == BaselinePer::ObservationOffset,
+    }
+}
+
 fn gaps_ingredients() -> Vec<Ingredient> {
     vec![
         Ingredient {
@@ -102,18 +120,7 @@ fn gaps_ingredients() -> Vec<Ingredient> {
             off: |c| c.baseline = 0.0,
             is_on: |c| c.baseline > 0.0,
         },
-        Ingredient {
-            // Per-observation baselines need a rate: the paper's GAPS gets the preset's.
-            name: format!("baseline per observation (β = {BEST_BASELINE})"),
-            on: |c| {
-                c.baseline_per = BaselinePer::Observation;
-                if c.baseline == 0.0 {
-                    c.baseline = BEST_BASELINE;
-                }
-            },
-            off: |c| c.baseline_per = BaselinePer::Run,
-            is_on: |c| c.baseline_per == BaselinePer::Observation,
-        },
+        observation_offsets(),
         Ingredient {
             name: "credit = to-go".into(),
             on: |c| c.credit = Credit::ToGo,
@@ -219,6 +226,7 @@ fn igaps_ingredients() -> Vec<Ingredient> {
             off: |c| c.stage_soften = 1.0,
             is_on: |c| c.stage_soften < 1.0,
         },
+        observation_offsets(),
         Ingredient {
             name: "stage_restart = schedules".into(),
             on: |c| c.stage_restart = StageRestart::Schedules,

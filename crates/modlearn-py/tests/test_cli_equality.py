@@ -120,6 +120,11 @@ TRAINS = [
         {"modules": "3,5", "episodes": 300, "preset": "best", "baseline_scope": "run"},
         id="family-sizes-run-baseline",
     ),
+    pytest.param(
+        ["--modules", "4", "--episodes", "300", "--preset", "best", "--baseline-per", "observation-offset"],
+        {"modules": 4, "episodes": 300, "preset": "best", "baseline_per": "observation-offset"},
+        id="baseline-per-observation",
+    ),
 ]
 
 

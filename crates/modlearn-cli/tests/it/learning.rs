@@ -54,6 +54,9 @@ fn ablate_has_the_issue_11_ingredients_and_the_igaps_rows() {
         "IGAPS best − last_stage = run-on",
         "IGAPS best − stage_soften = 0.5",
         "IGAPS best + stage_restart = schedules",
+        "best + baseline_per = observation-offset (β = 0.01)",
+        "paper + baseline_per = observation-offset (β = 0.01) only",
+        "IGAPS best + baseline_per = observation-offset (β = 0.01)",
     ] {
         assert!(md.contains(&format!("| {row} |")), "no row {row:?} in\n{md}");
     }
