@@ -31,7 +31,7 @@
 use super::{RingRead, World, window};
 use crate::board::{self, BOARD_MAX_MODULES};
 use crate::config::MotionModel;
-use crate::geometry::{Action, ActionSet, Pos};
+use crate::geometry::{Action, ActionSet, OFFSETS, Pos};
 use crate::lattice::Lattice;
 use crate::rules::{RequiredPieces, WINDOW_ESCAPE, window_index};
 use crate::world::ModuleId;
@@ -67,6 +67,59 @@ const RING_TO_WINDOW: [u32; 256] = {
             d += 1;
         }
         cells += 1;
+    }
+    t
+};
+
+/// The diagonal ring directions NE, SE, SW, NW.
+const DIAGONALS: [usize; 4] = [1, 3, 5, 7];
+
+/// `[k][module bits]`: the 5×5 window cells that the modules around the
+/// diagonal ring cell `DIAGONALS[k]` occupy (its ring lies in the window).
+const DIAGONAL_SPREAD: [[u32; 256]; 4] = {
+    let mut t = [[0u32; 256]; 4];
+    let mut k = 0;
+    while k < 4 {
+        let (cx, cy) = OFFSETS[DIAGONALS[k]];
+        let mut bits = 0;
+        while bits < 256 {
+            let mut j = 0;
+            while j < 8 {
+                if bits & (1 << j) != 0 {
+                    let (jx, jy) = OFFSETS[j];
+                    t[k][bits] |= 1 << window_index(cx + jx, cy + jy);
+                }
+                j += 1;
+            }
+            bits += 1;
+        }
+        k += 1;
+    }
+    t
+};
+
+/// `[model][d]`: the 5×5 window cells connected to ring cell `d` under the
+/// model's connectivity (all eight neighbours, or the four edge ones),
+/// the mover's cell left out.
+const NEAR_MASKS: [[u32; 8]; 2] = {
+    let mut t = [[0u32; 8]; 2];
+    let mut model = 0;
+    while model < 2 {
+        let mut d = 0;
+        while d < 8 {
+            let (cx, cy) = OFFSETS[d];
+            let mut j = 0;
+            while j < 8 {
+                if model == MotionModel::Free as usize || j % 2 == 0 {
+                    let (jx, jy) = OFFSETS[j];
+                    t[model][d] |= 1 << window_index(cx + jx, cy + jy);
+                }
+                j += 1;
+            }
+            t[model][d] &= !CENTRE;
+            d += 1;
+        }
+        model += 1;
     }
     t
 };
@@ -144,19 +197,28 @@ impl World {
     pub(super) fn decide_open(&mut self, p: Pos, ring: RingRead, targets: u8) -> u8 {
         self.search.open_moves += u64::from(targets.count_ones());
         let offsets = self.lattice.ring();
-        // Each target's neighbours holding a module other than the mover, as
-        // 5×5 window cells, read from the target's cached ring code.
+        // The modules of the 5×5 window, from the mover's ring and the four
+        // diagonal ring cells' cached codes (their rings cover the rest),
+        // then each target's neighbours among them by one mask per
+        // direction: four reads instead of one per target, and no loop over
+        // the target bits, whose exit most queries mispredicted.
+        let occupied = self.tables.modules[ring.code as usize];
+        let mut window = RING_TO_WINDOW[occupied as usize];
+        for (k, &d) in DIAGONALS.iter().enumerate() {
+            let code = self.lattice.ring_code(ring.cell.wrapping_add_signed(offsets[d]));
+            window |= DIAGONAL_SPREAD[k][self.tables.modules[code as usize] as usize];
+        }
+        let masks = &NEAR_MASKS[self.config.motion as usize];
         let mut near = [0u32; 8];
         let mut touching = 0u8;
-        for d in bits(targets) {
-            let code = self.lattice.ring_code(ring.cell.wrapping_add_signed(offsets[d]));
-            near[d] = self.spread[RING_WINDOW[d]][self.tables.modules[code as usize] as usize] & !CENTRE;
+        for d in 0..8 {
+            near[d] = window & masks[d];
             touching |= u8::from(near[d] != 0) << d;
         }
+        touching &= targets;
         if touching == 0 {
             return 0;
         }
-        let occupied = self.tables.modules[ring.code as usize];
         let required = &self.tables.required_pieces[self.config.motion as usize][occupied as usize];
         if required.count <= 1 {
             // The robot without the mover is one piece: any target touching it joins it.
@@ -167,7 +229,7 @@ impl World {
 
     /// [`World::decide_open`] when the required cells lie in several ring
     /// pieces: `targets` are the open moves whose target touches some
-    /// module, `near` those modules (step 2 of the module docs). Inlined:
+    /// module, `near` each ring cell's module neighbours (step 2 of the module docs). Inlined:
     /// a call of its own cost its callers more (the arguments through the
     /// stack) than its code costs the plain move's path.
     #[inline]
@@ -182,7 +244,8 @@ impl World {
             spread[w][modules[code as usize] as usize]
         };
         let count = required.count as usize;
-        let mut closed = [0u32; 4];
+        // An unused slot holds every cell, so the final test can check all four.
+        let mut closed = [u32::MAX; 4];
         let mut closed_count = 0;
         let mut closed_cells = 0u32;
         let mut open_cells = 0u32;
@@ -225,16 +288,17 @@ impl World {
                 open_cells = piece;
             }
         }
+        // Branch-free over all eight directions and the four piece slots;
+        // the directions that are not targets are masked off at the end.
         let mut legal = 0;
-        for d in bits(targets) {
-            let n = near[d];
-            let mut ok = !open || n & !closed_cells != 0;
-            for &piece in &closed[..closed_count] {
+        for (d, &n) in near.iter().enumerate() {
+            let mut ok = !open | (n & !closed_cells != 0);
+            for &piece in &closed {
                 ok &= n & piece != 0;
             }
             legal |= u8::from(ok) << d;
         }
-        legal
+        legal & targets
     }
 
     /// The moves `targets` of the module at `p` (cell `c`) that keep the
