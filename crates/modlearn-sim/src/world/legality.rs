@@ -98,31 +98,52 @@ const DIAGONAL_SPREAD: [[u32; 256]; 4] = {
     t
 };
 
-/// `[model][d]`: the 5×5 window cells connected to ring cell `d` under the
-/// model's connectivity (all eight neighbours, or the four edge ones),
-/// the mover's cell left out.
-const NEAR_MASKS: [[u32; 8]; 2] = {
-    let mut t = [[0u32; 8]; 2];
+/// `[model][chunk][bits]`: the ring cells (direction bits) connected, under
+/// the model's connectivity (all eight neighbours, or the four edge ones),
+/// to some cell of the 5×5 window set `bits << 8 * chunk`, the mover's
+/// cell left out. A window set is read a byte at a time
+/// ([`touched_ring_cells`]), so one lookup per byte answers all eight
+/// directions.
+const TOUCHED: [[[u8; 256]; 4]; 2] = {
+    let mut t = [[[0u8; 256]; 4]; 2];
     let mut model = 0;
     while model < 2 {
-        let mut d = 0;
-        while d < 8 {
-            let (cx, cy) = OFFSETS[d];
-            let mut j = 0;
-            while j < 8 {
-                if model == MotionModel::Free as usize || j % 2 == 0 {
-                    let (jx, jy) = OFFSETS[j];
-                    t[model][d] |= 1 << window_index(cx + jx, cy + jy);
+        let mut w = 0;
+        while w < 25 {
+            let (wx, wy) = ((w % 5) as i32 - 2, (w / 5) as i32 - 2);
+            let mut d = 0;
+            while d < 8 {
+                let (dx, dy) = OFFSETS[d];
+                let (ex, ey) = (wx - dx, wy - dy);
+                let adjacent = ex.abs() <= 1 && ey.abs() <= 1 && (ex != 0 || ey != 0);
+                let connects = model == MotionModel::Free as usize || ex == 0 || ey == 0;
+                if adjacent && connects && w != window_index(0, 0) {
+                    let mut bits = 0;
+                    while bits < 256 {
+                        if bits & (1 << (w % 8)) != 0 {
+                            t[model][w / 8][bits] |= 1 << d;
+                        }
+                        bits += 1;
+                    }
                 }
-                j += 1;
+                d += 1;
             }
-            t[model][d] &= !CENTRE;
-            d += 1;
+            w += 1;
         }
         model += 1;
     }
     t
 };
+
+/// The ring cells connected to some cell of the 5×5 window set `cells`
+/// (see [`TOUCHED`]).
+#[inline]
+fn touched_ring_cells(touched: &[[u8; 256]; 4], cells: u32) -> u8 {
+    touched[0][(cells & 0xFF) as usize]
+        | touched[1][(cells >> 8 & 0xFF) as usize]
+        | touched[2][(cells >> 16 & 0xFF) as usize]
+        | touched[3][(cells >> 24 & 0xFF) as usize]
+}
 
 /// How the moves the ring table left open were decided so far (for tests
 /// and benchmarks).
@@ -208,14 +229,8 @@ impl World {
             let code = self.lattice.ring_code(ring.cell.wrapping_add_signed(offsets[d]));
             window |= DIAGONAL_SPREAD[k][self.tables.modules[code as usize] as usize];
         }
-        let masks = &NEAR_MASKS[self.config.motion as usize];
-        let mut near = [0u32; 8];
-        let mut touching = 0u8;
-        for d in 0..8 {
-            near[d] = window & masks[d];
-            touching |= u8::from(near[d] != 0) << d;
-        }
-        touching &= targets;
+        let touched = &TOUCHED[self.config.motion as usize];
+        let touching = touched_ring_cells(touched, window) & targets;
         if touching == 0 {
             return 0;
         }
@@ -224,16 +239,16 @@ impl World {
             // The robot without the mover is one piece: any target touching it joins it.
             return touching;
         }
-        self.decide_cut(p, ring.cell, touching, &near, required)
+        self.decide_cut(p, ring.cell, touching, window, required)
     }
 
     /// [`World::decide_open`] when the required cells lie in several ring
     /// pieces: `targets` are the open moves whose target touches some
-    /// module, `near` each ring cell's module neighbours (step 2 of the module docs). Inlined:
+    /// module, `around` the modules of the 5×5 window (step 2 of the module docs). Inlined:
     /// a call of its own cost its callers more (the arguments through the
     /// stack) than its code costs the plain move's path.
     #[inline]
-    fn decide_cut(&mut self, p: Pos, c: usize, targets: u8, near: &[u32; 8], required: &RequiredPieces) -> u8 {
+    fn decide_cut(&mut self, p: Pos, c: usize, targets: u8, around: u32, required: &RequiredPieces) -> u8 {
         self.search.cuts += 1;
         let lattice = &self.lattice;
         let (modules, spread, window) = (&self.tables.modules, self.spread, lattice.window());
@@ -244,9 +259,9 @@ impl World {
             spread[w][modules[code as usize] as usize]
         };
         let count = required.count as usize;
-        // An unused slot holds every cell, so the final test can check all four.
-        let mut closed = [u32::MAX; 4];
-        let mut closed_count = 0;
+        let touched = &TOUCHED[self.config.motion as usize];
+        // The targets touching every whole piece found so far, and those pieces' cells.
+        let mut touch_closed = 0xFFu8;
         let mut closed_cells = 0u32;
         let mut open_cells = 0u32;
         let mut open = false;
@@ -278,8 +293,7 @@ impl World {
                 piece |= frontier;
             }
             if reached & WINDOW_ESCAPE == 0 {
-                closed[closed_count] = piece;
-                closed_count += 1;
+                touch_closed &= touched_ring_cells(touched, piece);
                 closed_cells |= piece;
             } else if open {
                 return self.decide_by_analysis(p, c, targets, required);
@@ -288,16 +302,10 @@ impl World {
                 open_cells = piece;
             }
         }
-        // Branch-free over all eight directions and the four piece slots;
-        // the directions that are not targets are masked off at the end.
-        let mut legal = 0;
-        for (d, &n) in near.iter().enumerate() {
-            let mut ok = !open | (n & !closed_cells != 0);
-            for &piece in &closed {
-                ok &= n & piece != 0;
-            }
-            legal |= u8::from(ok) << d;
-        }
+        // A target is legal when it touches every whole piece, and the part
+        // outside them if one is open.
+        let legal =
+            if open { touch_closed & touched_ring_cells(touched, around & !closed_cells) } else { touch_closed };
         legal & targets
     }
 
