@@ -12,9 +12,9 @@ use clap::Args;
 use modlearn_gaits::Gait;
 use modlearn_learn::stats;
 use modlearn_learn::{
-    Algo, BEST_BASELINE, BEST_SHARE_PARAMS, BEST_SHARE_REWARD, BEST_STAGE_SOFTEN, BEST_TAU_END, BEST_TAU_END_EPISODES,
-    BEST_TAU_END_START, BEST_TAU_EPISODES, BEST_TAU_START, BaselinePer, Credit, Init, LastStage, LearnConfig, Mask,
-    Normalize, Preset, StageEnd, StageRestart, WorldSpec, block_means,
+    Algo, BEST_BASELINE, BEST_IGAPS_BASELINE, BEST_SHARE_PARAMS, BEST_SHARE_REWARD, BEST_STAGE_SOFTEN, BEST_TAU_END,
+    BEST_TAU_END_EPISODES, BEST_TAU_END_START, BEST_TAU_EPISODES, BEST_TAU_START, BaselinePer, Credit, Init, LastStage,
+    LearnConfig, Mask, Normalize, Preset, StageEnd, StageRestart, WorldSpec, block_means,
 };
 use modlearn_sim::{MotionModel, ObservationMode, rng_from_seed};
 use std::fmt::Write as _;
@@ -94,7 +94,7 @@ fn thousands(n: u64) -> String {
 /// GAPS gets the preset's.
 fn observation_offsets() -> Ingredient {
     Ingredient {
-        name: format!("baseline_per = observation-offset (β = {BEST_BASELINE})"),
+        name: "baseline_per = observation-offset".into(),
         on: |c| {
             c.baseline_per = BaselinePer::ObservationOffset;
             if c.baseline == 0.0 {
@@ -227,6 +227,12 @@ fn igaps_ingredients() -> Vec<Ingredient> {
             is_on: |c| c.stage_soften < 1.0,
         },
         observation_offsets(),
+        Ingredient {
+            name: format!("baseline β = {BEST_IGAPS_BASELINE} (GAPS best: {BEST_BASELINE})"),
+            on: |c| c.baseline = BEST_IGAPS_BASELINE,
+            off: |c| c.baseline = BEST_BASELINE,
+            is_on: |c| c.baseline == BEST_IGAPS_BASELINE,
+        },
         Ingredient {
             name: "stage_restart = schedules".into(),
             on: |c| c.stage_restart = StageRestart::Schedules,

@@ -179,8 +179,11 @@ pub const DEFAULT_ALPHA: f64 = 0.02;
 pub const BEST_ALPHA: f64 = 0.02;
 /// `α` of the `best` preset for DGAPS.
 pub const BEST_DGAPS_ALPHA: f64 = 0.1;
-/// Baseline rate of the `best` preset.
+/// Baseline rate of the `best` preset (GAPS, DGAPS).
 pub const BEST_BASELINE: f64 = 0.01;
+/// Baseline rate of the `best` preset for IGAPS, with per-observation
+/// offsets on the baseline (`docs/learning.md`, issue 11).
+pub const BEST_IGAPS_BASELINE: f64 = 0.03;
 /// Step-size schedule `t0` of the `best` preset.
 pub const BEST_ALPHA_DECAY: u64 = 0;
 /// Temperature schedule start of the `best` preset.
@@ -405,6 +408,8 @@ impl LearnConfig {
                     c.stage_end = StageEnd::Learned;
                     c.last_stage = LastStage::RunOn;
                     c.stage_soften = BEST_STAGE_SOFTEN;
+                    c.baseline = BEST_IGAPS_BASELINE;
+                    c.baseline_per = BaselinePer::ObservationOffset;
                 }
                 c
             }

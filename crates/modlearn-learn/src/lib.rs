@@ -69,10 +69,10 @@ mod trainer;
 mod warm_start;
 
 pub use config::{
-    Algo, BEST_ALPHA, BEST_ALPHA_DECAY, BEST_BASELINE, BEST_DGAPS_ALPHA, BEST_EPISODES, BEST_SHARE_PARAMS,
-    BEST_SHARE_REWARD, BEST_STAGE_SOFTEN, BEST_TAU_END, BEST_TAU_END_EPISODES, BEST_TAU_END_START, BEST_TAU_EPISODES,
-    BEST_TAU_START, ConvergenceConfig, DEFAULT_ALPHA, DEFAULT_STAGE_BUDGET, LearnConfig, LearnOverrides, Preset,
-    ShapeSpec, WorldSpec,
+    Algo, BEST_ALPHA, BEST_ALPHA_DECAY, BEST_BASELINE, BEST_DGAPS_ALPHA, BEST_EPISODES, BEST_IGAPS_BASELINE,
+    BEST_SHARE_PARAMS, BEST_SHARE_REWARD, BEST_STAGE_SOFTEN, BEST_TAU_END, BEST_TAU_END_EPISODES, BEST_TAU_END_START,
+    BEST_TAU_EPISODES, BEST_TAU_START, ConvergenceConfig, DEFAULT_ALPHA, DEFAULT_STAGE_BUDGET, LearnConfig,
+    LearnOverrides, Preset, ShapeSpec, WorldSpec,
 };
 pub use convergence::{
     Convergence, ConvergenceParams, ConvergenceReport, block_means, convergence, is_plateau, plateau_at_end,

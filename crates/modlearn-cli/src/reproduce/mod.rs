@@ -22,7 +22,7 @@ mod table_one;
 use crate::output::{mean_std, write_atomic};
 use anyhow::Result;
 use clap::{Args, ValueEnum};
-use context::{Ctx, fmt_num, git_commit, learner_stats, thousands};
+use context::{Ctx, final_rewards, fmt_num, git_commit, learner_stats, thousands};
 use modlearn_learn::LearnConfig;
 use modlearn_sim::{MotionModel, percent_of_t};
 use std::fmt::Write as _;
@@ -256,15 +256,22 @@ fn summary(free: &TableOne, sliding: &TableOne) -> String {
         fmt_num(g.reward_mean, 1),
         pct(g.reward_mean)
     );
+    let late = final_rewards(&free.igaps_best_late);
+    let (late_mean, _) = mean_std(&late);
     let _ = writeln!(
         s,
-        "- `--preset best` GAPS ends at {} ({}× hand-fast; {}), IGAPS best at {} ({}×; {}).",
+        "- `--preset best` GAPS ends at {} ({}× hand-fast; {}), IGAPS best at {} ({}×; {}); IGAPS best with one \
+         8-module stage before the 9 at {} ({}×; {}/{} seeds at or above hand-fast's mean).",
         fmt_num(gb.reward_mean, 1),
         fmt_num(gb.reward_mean / fast, 3),
         gb.convergence_phrase(free.episodes),
         fmt_num(ib.reward_mean, 1),
         fmt_num(ib.reward_mean / fast, 3),
-        ib.convergence_phrase(free.episodes)
+        ib.convergence_phrase(free.episodes),
+        fmt_num(late_mean, 2),
+        fmt_num(late_mean / fast, 3),
+        late.iter().filter(|&&l| l >= fast).count(),
+        late.len()
     );
     let _ = writeln!(
         s,
@@ -308,6 +315,7 @@ fn curves_plot(ctx: &Ctx, t: &TableOne) -> Result<()> {
         ("GAPS best", &t.gaps_best),
         ("DGAPS best", &t.dgaps_best),
         ("IGAPS best", &t.igaps_best),
+        ("IGAPS best 8,9", &t.igaps_best_late),
     ]
     .into_iter()
     .map(|(name, runs)| Series { name: name.into(), points: context::block_curve(runs, 200) })

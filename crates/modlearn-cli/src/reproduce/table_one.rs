@@ -33,10 +33,16 @@ pub(super) struct TableOne {
     pub gaps_best: Vec<SeedRun>,
     pub dgaps_best: Vec<SeedRun>,
     pub igaps_best: Vec<SeedRun>,
+    /// IGAPS best with one small stage first ([`LATE_SCHEDULE`]): the learner
+    /// that beats hand-fast at 9 modules (`docs/learning.md`, issue 11).
+    pub igaps_best_late: Vec<SeedRun>,
 }
 
 /// The incremental schedule of Table I.
 pub(super) const SCHEDULE: [usize; 5] = [2, 3, 4, 6, 9];
+
+/// IGAPS best's schedule of one stage of 8 modules before the 9.
+pub(super) const LATE_SCHEDULE: [usize; 2] = [8, 9];
 
 /// One learner row: its name, the paper's convergence, std and reward (or `–`), and its runs.
 pub(super) struct Row<'a> {
@@ -56,6 +62,7 @@ impl TableOne {
             Row { name: "GAPS (preset best)", paper: ["–", "–", "–"], runs: &self.gaps_best },
             Row { name: "DGAPS (preset best)", paper: ["–", "–", "–"], runs: &self.dgaps_best },
             Row { name: "IGAPS (preset best, 2,3,4,6,9)", paper: ["–", "–", "–"], runs: &self.igaps_best },
+            Row { name: "IGAPS (preset best, 8,9)", paper: ["–", "–", "–"], runs: &self.igaps_best_late },
         ]
     }
 }
@@ -93,6 +100,8 @@ pub(super) fn run(ctx: &mut Ctx, motion: MotionModel, seeds: u64) -> Result<Tabl
         ctx.train(&format!("{tag}-dgaps-best-9"), &spec, &best(Algo::Dgaps, p.episodes), seeds, p.episodes)?;
     let igaps_best_cfg = LearnConfig { schedule: Some(SCHEDULE.to_vec()), ..best(Algo::Igaps, p.episodes) };
     let igaps_best = ctx.train(&format!("{tag}-igaps-best-2-3-4-6-9"), &spec, &igaps_best_cfg, seeds, p.episodes)?;
+    let late_cfg = LearnConfig { schedule: Some(LATE_SCHEDULE.to_vec()), ..best(Algo::Igaps, p.episodes) };
+    let igaps_best_late = ctx.train(&format!("{tag}-igaps-best-8-9"), &spec, &late_cfg, seeds, p.episodes)?;
     Ok(TableOne {
         motion,
         turns,
@@ -107,6 +116,7 @@ pub(super) fn run(ctx: &mut Ctx, motion: MotionModel, seeds: u64) -> Result<Tabl
         gaps_best,
         dgaps_best,
         igaps_best,
+        igaps_best_late,
     })
 }
 
@@ -249,7 +259,12 @@ pub(super) fn statistics(ctx: &Ctx, t: &TableOne) -> Result<String> {
     let title = format!("Performance profiles, 9 modules ({tag}, T = 50)");
     super::statistics::profiles(ctx, &name, &title, &rows, t.turns)?;
     let mut sure = Vec::new();
-    for (who, runs) in [("GAPS best", &t.gaps_best), ("IGAPS best", &t.igaps_best), ("the paper's GAPS", &t.gaps)] {
+    for (who, runs) in [
+        ("GAPS best", &t.gaps_best),
+        ("IGAPS best", &t.igaps_best),
+        ("IGAPS best (8,9)", &t.igaps_best_late),
+        ("the paper's GAPS", &t.gaps),
+    ] {
         let (p, lo, hi) = improvement(&final_rewards(runs), &t.fast_runs);
         sure.push(format!(
             "P({who} > hand-fast) = {} [{}, {}]: {}",
@@ -337,10 +352,17 @@ pub(super) fn presets(t: &TableOne) -> String {
             s.convergence_phrase(t.episodes)
         )
     };
+    let late = &t.igaps_best_late;
+    let above = final_rewards(late).iter().filter(|&&l| l >= fast).count();
     format!(
-        "With `--preset best` (`docs/learning.md`: action masking, a reward baseline, a temperature schedule, reward-to-go credit and late sharpening), {}; {}; and DGAPS, still fully distributed, {}.",
+        "With `--preset best` (`docs/learning.md`: action masking, a reward baseline, a temperature schedule, \
+         reward-to-go credit and late sharpening; for IGAPS also per-observation baseline offsets), {}; {}; with one \
+         stage of 8 modules before the 9, {}, {above}/{} seeds at or above hand-fast's mean; and DGAPS, still fully \
+         distributed, {}.",
         one("GAPS", &t.gaps_best),
         one("IGAPS", &t.igaps_best),
+        one("IGAPS", late),
+        late.len(),
         one("", &t.dgaps_best).trim_start(),
     )
 }

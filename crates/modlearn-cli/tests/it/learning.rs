@@ -54,9 +54,10 @@ fn ablate_has_the_issue_11_ingredients_and_the_igaps_rows() {
         "IGAPS best − last_stage = run-on",
         "IGAPS best − stage_soften = 0.5",
         "IGAPS best + stage_restart = schedules",
-        "best + baseline_per = observation-offset (β = 0.01)",
-        "paper + baseline_per = observation-offset (β = 0.01) only",
-        "IGAPS best + baseline_per = observation-offset (β = 0.01)",
+        "best + baseline_per = observation-offset",
+        "paper + baseline_per = observation-offset only",
+        "IGAPS best − baseline_per = observation-offset",
+        "IGAPS best − baseline β = 0.03 (GAPS best: 0.01)",
     ] {
         assert!(md.contains(&format!("| {row} |")), "no row {row:?} in\n{md}");
     }
