@@ -42,7 +42,7 @@ pub struct AblateArgs {
     /// Also the DGAPS rows (its preset, without each communication ingredient)
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
     pub dgaps: bool,
-    /// Also the IGAPS rows (its preset, without each stage ingredient)
+    /// Also the IGAPS rows (its preset, without each of its own ingredients: stage options, offsets, β)
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
     pub igaps: bool,
     /// IGAPS: robot sizes, strictly increasing, ending at --modules [default: 2,3,...,N]
@@ -91,7 +91,7 @@ fn thousands(n: u64) -> String {
 /// Per-observation offsets on the run's baseline (`baseline_per =
 /// observation-offset`; the pure per-observation baseline is far worse with
 /// reward-to-go credit, `docs/learning.md`). They need a rate: the paper's
-/// GAPS gets the preset's.
+/// GAPS gets GAPS best's β (0.01); the presets keep their own.
 fn observation_offsets() -> Ingredient {
     Ingredient {
         name: "baseline_per = observation-offset".into(),
@@ -198,8 +198,8 @@ fn dgaps_ingredients() -> Vec<Ingredient> {
     ]
 }
 
-/// The stage ingredients of IGAPS's preset (its GAPS ingredients are the
-/// GAPS rows').
+/// The ingredients of IGAPS's preset beyond GAPS best's (its stage options
+/// and its baseline: offsets, β), whose GAPS ingredients are the GAPS rows'.
 fn igaps_ingredients() -> Vec<Ingredient> {
     vec![
         Ingredient {

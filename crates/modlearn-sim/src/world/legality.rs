@@ -9,8 +9,9 @@
 //!
 //! 1. When the required cells lie in one ring piece, `G` is connected (every
 //!    path through `p` can be rerouted round the ring): a move is legal iff
-//!    its target touches some module besides the mover, one lookup of the
-//!    target's cached ring code.
+//!    its target touches some module besides the mover. The mover's 5×5
+//!    window is read once (the mover's and the four diagonal cells' cached
+//!    ring codes), and a lookup per byte of it answers all eight targets.
 //! 2. Otherwise (the mover may be a cut cell) each ring piece is flooded
 //!    inside the 5×5 window round the mover, through the window cells'
 //!    cached ring codes, smaller pieces first. A flood that never reaches a
@@ -220,9 +221,9 @@ impl World {
         let offsets = self.lattice.ring();
         // The modules of the 5×5 window, from the mover's ring and the four
         // diagonal ring cells' cached codes (their rings cover the rest),
-        // then each target's neighbours among them by one mask per
-        // direction: four reads instead of one per target, and no loop over
-        // the target bits, whose exit most queries mispredicted.
+        // then every target's touch by one table lookup per byte of it:
+        // four reads instead of one per target, and no loop over the target
+        // bits, whose exit most queries mispredicted.
         let occupied = self.tables.modules[ring.code as usize];
         let mut window = RING_TO_WINDOW[occupied as usize];
         for (k, &d) in DIAGONALS.iter().enumerate() {
