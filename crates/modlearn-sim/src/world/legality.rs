@@ -537,3 +537,36 @@ impl Search {
         pieces.last
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rules::{WINDOW_CELLS, tables};
+
+    /// The per-byte tables say, for every single window cell, what the
+    /// model's spread table says of each ring cell's neighbours: the ring
+    /// cell `d` touches window cell `w` iff `w` is among the cells the
+    /// spread of `d`'s full ring reaches, the mover's cell left out.
+    #[test]
+    fn touched_tables_agree_with_the_spread_tables() {
+        for model in [MotionModel::Free, MotionModel::Sliding] {
+            let spread = &tables().spread[model as usize];
+            let touched = &TOUCHED[model as usize];
+            for w in 0..WINDOW_CELLS {
+                let cell = 1u32 << w;
+                let expected = (0..8).fold(0u8, |acc, d| {
+                    let reach = spread[RING_WINDOW[d]][0xFF] & !CENTRE & !WINDOW_ESCAPE;
+                    acc | (u8::from(reach & cell != 0) << d)
+                });
+                assert_eq!(touched_ring_cells(touched, cell), expected, "{model:?}, window cell {w}");
+            }
+        }
+    }
+
+    /// The mover's ring and the four diagonal rings cover the whole window.
+    #[test]
+    fn the_diagonal_rings_and_the_ring_cover_the_window() {
+        let covered = DIAGONAL_SPREAD.iter().fold(RING_TO_WINDOW[0xFF], |acc, t| acc | t[0xFF]);
+        assert_eq!(covered, (1u32 << WINDOW_CELLS) - 1);
+    }
+}
