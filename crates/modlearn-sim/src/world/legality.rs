@@ -563,10 +563,16 @@ mod tests {
         }
     }
 
-    /// The mover's ring and the four diagonal rings cover the whole window.
+    /// The mover's ring and the four diagonal rings cover the whole window,
+    /// and each diagonal table is the free model's spread row of its cell
+    /// (a compile-time copy, so the hot path needs no second table reference).
     #[test]
     fn the_diagonal_rings_and_the_ring_cover_the_window() {
         let covered = DIAGONAL_SPREAD.iter().fold(RING_TO_WINDOW[0xFF], |acc, t| acc | t[0xFF]);
         assert_eq!(covered, (1u32 << WINDOW_CELLS) - 1);
+        let moore = &tables().spread[MotionModel::Free as usize];
+        for (k, &d) in DIAGONALS.iter().enumerate() {
+            assert_eq!(DIAGONAL_SPREAD[k], moore[RING_WINDOW[d]], "diagonal {d}");
+        }
     }
 }
