@@ -18,7 +18,7 @@
 //! to the row above or below; bits shifted out of the word are cells outside
 //! the bounding box, which hold no module.
 
-use crate::geometry::{Direction, Pos};
+use crate::geometry::{OFFSETS, Pos, ring_sets};
 use std::ops::{BitAnd, BitOr, BitXor, Not, Shl, Shr};
 
 /// Robots of at most this many modules are decided on a bit board when
@@ -51,22 +51,71 @@ trait Board:
 {
     const ZERO: Self;
     const ONE: Self;
+    /// The board whose low bits are `bits`.
+    fn from_low(bits: u16) -> Self;
+    /// The board's low 16 bits.
+    fn low(self) -> u16;
 }
 
 impl Board for u64 {
     const ZERO: u64 = 0;
     const ONE: u64 = 1;
+    fn from_low(bits: u16) -> u64 {
+        u64::from(bits)
+    }
+    fn low(self) -> u16 {
+        self as u16
+    }
 }
 
 impl Board for u128 {
     const ZERO: u128 = 0;
     const ONE: u128 = 1;
+    fn from_low(bits: u16) -> u128 {
+        u128::from(bits)
+    }
+    fn low(self) -> u16 {
+        self as u16
+    }
 }
 
-/// A box of cells `[xmin, xmax] × [ymin, ymax]` that holds every module: the
-/// world keeps one up to date cheaply (widened by each move, made tight again
-/// only when a board does not fit), since any box holding the robot gives
-/// the same answer; a loose one only costs board bits.
+/// The 3×3 block round a cell as nine bits, `3 · row + column` with row 0
+/// the row below the cell and column 0 the column west of it: the bit of
+/// the ring cell in each direction.
+const BLOCK_BIT: [u32; 8] = {
+    let mut bits = [0u32; 8];
+    let mut d = 0;
+    while d < 8 {
+        let (dx, dy) = OFFSETS[d];
+        bits[d] = 1 << ((dy + 1) * 3 + dx + 1);
+        d += 1;
+    }
+    bits
+};
+
+/// The block bits of each set of ring directions.
+const RING_TO_BLOCK: [u32; 256] = ring_sets(BLOCK_BIT);
+
+/// The ring directions of each set of block bits (the centre ignored).
+const BLOCK_TO_RING: [u8; 512] = {
+    let mut table = [0u8; 512];
+    let mut block = 0;
+    while block < 512 {
+        let mut d = 0;
+        while d < 8 {
+            if block & BLOCK_BIT[d] as usize != 0 {
+                table[block] |= 1 << d;
+            }
+            d += 1;
+        }
+        block += 1;
+    }
+    table
+};
+
+/// A box of cells `[xmin, xmax] × [ymin, ymax]` that holds every module.
+/// Any such box gives the same answer; a loose one only costs board bits
+/// (the world draws the tight one when a board needs it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct Bounds {
     pub(crate) xmin: i32,
@@ -100,9 +149,9 @@ impl Bounds {
 /// Which of the moves of the module at `from` towards the directions in
 /// `targets` (bit `d` = direction `d`; the target cells must be empty) keep
 /// the robot on `cells` one connected piece, as a mask of the same kind.
-/// `groups` are the cells next to `from` (as direction bits) that every
-/// piece of the robot without the mover holds one of, grouped by the ring
-/// pieces they lie in, at least two groups ([`crate::rules::RequiredPieces`]).
+/// `groups` are the mover's ring pieces that hold its required cells (every
+/// piece of the robot without the mover holds one of those), as direction
+/// bits, at least two ([`crate::rules::RequiredPieces`]).
 /// `bounds` must hold every cell of `cells`; `None` if the box around them
 /// and `from`'s neighbours does not fit in 128 bits.
 ///
@@ -111,7 +160,10 @@ impl Bounds {
 /// stops growing is a whole piece; once at most one still grows, the cells
 /// no finished flood holds are the last piece. A move to `q` is legal iff
 /// `q` touches every piece (then the mover joins them all; a piece it does
-/// not touch would be cut off).
+/// not touch would be cut off). With two groups (nearly every query) both
+/// floods grow in one loop whose only branch is its end, and the targets
+/// that touch a piece are read from the mover's 3×3 block of the piece's
+/// grown set by one table lookup, not tested one by one.
 #[inline]
 pub(crate) fn legal_targets(
     cells: &[Pos],
@@ -143,20 +195,53 @@ fn legal_targets_on<B: Board>(
     moore: bool,
     stride: u32,
 ) -> u8 {
-    let bit = |p: Pos| B::ONE << ((p.y - b.ymin) as u32 * stride + (p.x - b.xmin) as u32);
-    let around = |dirs: u8| {
-        Direction::ALL.iter().filter(|d| dirs & (1 << d.index()) != 0).fold(B::ZERO, |acc, &d| acc | bit(from.step(d)))
-    };
+    let index = |p: Pos| (p.y - b.ymin) as u32 * stride + (p.x - b.xmin) as u32;
     let mut occ = B::ZERO;
     for &p in cells {
-        occ = occ | bit(p);
+        occ = occ | (B::ONE << index(p));
     }
-    occ = occ ^ bit(from);
+    occ = occ ^ (B::ONE << index(from));
+    // The mover's 3×3 block lies inside the board (its box holds the
+    // mover's neighbours), so its bits are three runs of three, `stride`
+    // apart, from `corner`.
+    let corner = index(from) - stride - 1;
+    let ring = |dirs: u8| {
+        let block = B::from_low(RING_TO_BLOCK[dirs as usize] as u16);
+        ((block & B::from_low(0o7))
+            | ((block & B::from_low(0o70)) << (stride - 3))
+            | ((block & B::from_low(0o700)) << (2 * stride - 6)))
+            << corner
+    };
+    // The ring directions whose cell is next to a cell of `piece`.
+    let touching = |piece: B| {
+        let near = neighbours(piece, stride, moore) >> corner;
+        let block =
+            (near.low() & 0o7) | ((near >> stride).low() & 0o7) << 3 | ((near >> (2 * stride)).low() & 0o7) << 6;
+        BLOCK_TO_RING[block as usize]
+    };
     let n = groups.len();
     debug_assert!((2..=4).contains(&n));
+    if n == 2 {
+        // Both floods grow a step at a time until they meet (the robot
+        // without the mover is one piece) or one stops (it is a whole piece,
+        // and the other holds every other module): one exit test per step.
+        let (mut a, mut c) = (ring(groups[0]), ring(groups[1]));
+        loop {
+            let (grown_a, grown_c) = (neighbours(a, stride, moore) & occ, neighbours(c, stride, moore) & occ);
+            let met = grown_a & grown_c != B::ZERO;
+            if met | (grown_a == a) | (grown_c == c) {
+                if met {
+                    return targets;
+                }
+                let whole = if grown_a == a { a } else { c };
+                return targets & touching(whole) & touching(occ & !whole);
+            }
+            (a, c) = (grown_a, grown_c);
+        }
+    }
     let mut fronts = [B::ZERO; 4];
     for (front, &g) in fronts.iter_mut().zip(groups) {
-        *front = around(g);
+        *front = ring(g);
     }
     // Bits of the fronts that stopped growing (whole pieces) and of those
     // merged into another.
@@ -190,27 +275,16 @@ fn legal_targets_on<B: Board>(
             }
         }
     }
-    let mut whole = [B::ZERO; 4];
-    let mut pieces = 0;
+    let mut legal = targets;
     let mut rest = occ;
     for (i, &front) in fronts[..n].iter().enumerate() {
         if finished & (1 << i) != 0 {
-            whole[pieces] = front;
-            pieces += 1;
+            legal &= touching(front);
             rest = rest & !front;
         }
     }
-    let mut legal = 0u8;
-    for dir in Direction::ALL {
-        if targets & (1 << dir.index()) == 0 {
-            continue;
-        }
-        let near = neighbours(bit(from.step(dir)), stride, moore);
-        if near & rest != B::ZERO && whole[..pieces].iter().all(|&piece| piece & near != B::ZERO) {
-            legal |= 1 << dir.index();
-        }
-    }
-    legal
+    // The flood still growing holds the rest, so `rest` is never empty.
+    legal & touching(rest)
 }
 
 /// The cells next to the cells of `cells` (8-neighbourhood with `moore`,

@@ -64,6 +64,24 @@ pub enum Direction {
 /// The neighbour offsets `(dx, dy)` indexed by [`Direction`] (SPEC section 3).
 pub const OFFSETS: [(i32, i32); 8] = [(0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1)];
 
+/// For every set of ring directions (bit `d` = direction `d`), the OR of
+/// `bit[d]` over its directions: a ring code's cells as bits of some board.
+pub(crate) const fn ring_sets(bit: [u32; 8]) -> [u32; 256] {
+    let mut table = [0u32; 256];
+    let mut dirs = 0;
+    while dirs < 256 {
+        let mut d = 0;
+        while d < 8 {
+            if dirs & (1 << d) != 0 {
+                table[dirs] |= bit[d];
+            }
+            d += 1;
+        }
+        dirs += 1;
+    }
+    table
+}
+
 impl Direction {
     /// All eight directions in observation order.
     pub const ALL: [Direction; 8] = [

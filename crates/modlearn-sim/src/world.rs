@@ -9,9 +9,10 @@ use crate::reference;
 use crate::rules::{MoveTables, POW3, SOLID, Verdict, VerdictTable, tables, verdict_of};
 
 mod legality;
+mod search;
 mod window;
 
-use legality::Search;
+use search::Search;
 
 use crate::SetupError;
 pub use legality::LegalityStats;
@@ -100,7 +101,9 @@ pub struct World {
     /// `Σ x_m`, kept up to date by the moves.
     sum_x: i64,
     supported: u32,
-    /// A box holding every module (see [`board::Bounds`]), and whether it is tight.
+    /// The robot's tight box (see [`board::Bounds`]), valid while
+    /// `bounds_tight`: a move makes it stale, and only the bit-board analysis
+    /// draws it again (most moves never need it).
     bounds: board::Bounds,
     bounds_tight: bool,
     search: Search,
@@ -397,7 +400,6 @@ impl World {
             self.supported - u32::from(self.lattice.solid_below(c)) + u32::from(self.lattice.solid_below(cq));
         self.positions[m.index()] = q;
         self.sum_x += i64::from(q.x - p.x);
-        self.bounds = self.bounds.with(q);
         self.bounds_tight = false;
         let fall = if self.supported == 0 { self.fall() } else { 0 };
         self.grow_for(q);

@@ -22,19 +22,20 @@
 //! 3. Failing that, the robot-wide analysis: on the bit board of a small
 //!    robot ([`board::legal_targets`]); for a larger one, the same floods on
 //!    a 9×9 bit board ([`super::window`]); and only then one search of the
-//!    lattice that grows from all pieces at once, a layer at a time, merges
-//!    searches that meet and stops once at most one still grows (so its
-//!    cost is about the size of all pieces but the largest).
+//!    lattice from all pieces that grows the one with the fewest cells
+//!    waiting first, merges searches that meet and stops once at most one
+//!    still grows (so its cost is about the size of all pieces but the
+//!    largest).
 //!
 //! The BFS of [`crate::reference`] is the other side of the differential
 //! tests in `tests/it/legality.rs` and `tests/it/differential.rs`.
 
+use super::search::Around;
 use super::{RingRead, World, window};
 use crate::board::{self, BOARD_MAX_MODULES};
 use crate::config::MotionModel;
-use crate::geometry::{Action, ActionSet, OFFSETS, Pos};
-use crate::lattice::Lattice;
-use crate::rules::{RequiredPieces, WINDOW_ESCAPE, window_index};
+use crate::geometry::{Action, ActionSet, OFFSETS, Pos, ring_sets};
+use crate::rules::{RequiredPieces, WINDOW_CELLS, WINDOW_ESCAPE, window_index};
 use crate::world::ModuleId;
 
 /// Ring bits of the four edge neighbours N, E, S, W.
@@ -56,21 +57,30 @@ const RING_WINDOW: [usize; 8] = [
 const CENTRE: u32 = 1 << window_index(0, 0);
 
 /// Ring cells (direction bits) to their 5×5 window bits.
-const RING_TO_WINDOW: [u32; 256] = {
-    let mut t = [0u32; 256];
-    let mut cells = 0;
-    while cells < 256 {
-        let mut d = 0;
-        while d < 8 {
-            if cells & (1 << d) != 0 {
-                t[cells] |= 1 << RING_WINDOW[d];
-            }
-            d += 1;
-        }
-        cells += 1;
+const RING_TO_WINDOW: [u32; 256] = ring_sets({
+    let mut bit = [0u32; 8];
+    let mut d = 0;
+    while d < 8 {
+        bit[d] = 1 << RING_WINDOW[d];
+        d += 1;
     }
-    t
-};
+    bit
+});
+
+/// The 5×5 window's western and eastern columns, and its border.
+const WEST_COLUMN: u32 = 0b00001_00001_00001_00001_00001;
+const EAST_COLUMN: u32 = WEST_COLUMN << 4;
+const WINDOW_BORDER: u32 = WEST_COLUMN | EAST_COLUMN | 0b11111 | 0b11111 << 20;
+
+/// The window cells next to some cell of `cells` under the model's
+/// connectivity (all eight neighbours, or the four edge ones), and `cells`.
+#[inline]
+fn dilate(cells: u32, moore: bool) -> u32 {
+    const ALL: u32 = (1 << WINDOW_CELLS) - 1;
+    let row = (cells | (cells << 1 & !WEST_COLUMN) | (cells >> 1 & !EAST_COLUMN)) & ALL;
+    let column = if moore { row } else { cells };
+    (row | column << 5 | column >> 5) & ALL
+}
 
 /// The diagonal ring directions NE, SE, SW, NW.
 const DIAGONALS: [usize; 4] = [1, 3, 5, 7];
@@ -261,6 +271,8 @@ impl World {
         };
         let count = required.count as usize;
         let touched = &TOUCHED[self.config.motion as usize];
+        let moore = self.config.motion == MotionModel::Free;
+        let inside = around & !CENTRE;
         // The targets touching every whole piece found so far, and those pieces' cells.
         let mut touch_closed = 0xFFu8;
         let mut closed_cells = 0u32;
@@ -276,22 +288,22 @@ impl World {
                 open = true;
                 break;
             }
+            // The window modules joined to the seed, a shift of the whole
+            // set per step (the loop's only branch is its end), then its
+            // border cells' rings for a module outside the window.
             let mut piece = seed;
-            let mut frontier = seed;
-            let mut reached = 0u32;
             loop {
-                let mut r = 0u32;
-                let mut f = frontier;
-                while f != 0 {
-                    r |= reach(f.trailing_zeros() as usize);
-                    f &= f - 1;
-                }
-                reached |= r;
-                frontier = r & !piece & !CENTRE & !WINDOW_ESCAPE;
-                if frontier == 0 {
+                let grown = dilate(piece, moore) & inside;
+                if grown == piece {
                     break;
                 }
-                piece |= frontier;
+                piece = grown;
+            }
+            let mut border = piece & WINDOW_BORDER;
+            let mut reached = 0u32;
+            while border != 0 {
+                reached |= reach(border.trailing_zeros() as usize);
+                border &= border - 1;
             }
             if reached & WINDOW_ESCAPE == 0 {
                 touch_closed &= touched_ring_cells(touched, piece);
@@ -336,15 +348,14 @@ impl World {
         if self.positions.len() > BOARD_MAX_MODULES {
             return None;
         }
-        let groups = &required.cells[..required.count as usize];
-        let mut legal = board::legal_targets(&self.positions, self.bounds, p, groups, targets, moore);
-        if legal.is_none() && !self.bounds_tight {
-            // The box grew loose with the robot's moves: tighten it and retry.
+        let groups = &required.all_cells[..required.count as usize];
+        // A tight box keeps the board in one `u64` for most small robots;
+        // drawing it again costs less than floods on a loose `u128`.
+        if !self.bounds_tight {
             self.bounds = board::Bounds::of(&self.positions);
             self.bounds_tight = true;
-            legal = board::legal_targets(&self.positions, self.bounds, p, groups, targets, moore);
         }
-        legal
+        board::legal_targets(&self.positions, self.bounds, p, groups, targets, moore)
     }
 
     /// The analysis by one search of the robot without the mover (on cell
@@ -365,183 +376,30 @@ impl World {
             modules: &self.tables.modules,
             mask: if moore { 0xFF } else { EDGE_CELLS },
             mover: c,
+            modules_count: self.positions.len(),
         };
         let pieces = self.search.pieces(&around, &seeds[..n], groups);
         let mut legal = 0;
         for d in bits(targets) {
+            let target = c.wrapping_add_signed(ring[d]);
             let mut touched = 0u8;
-            around.for_each(c.wrapping_add_signed(ring[d]), |nb| touched |= 1 << self.search.piece_of(nb, &pieces));
-            if touched == pieces.all {
-                legal |= 1 << d;
+            let mut dirs = around.modules[around.lattice.ring_code(target) as usize] & around.mask;
+            while dirs != 0 {
+                let nb = target.wrapping_add_signed(ring[dirs.trailing_zeros() as usize & 7]);
+                dirs &= dirs - 1;
+                let piece = 1 << self.search.piece_of(nb, &pieces);
+                touched |= if nb == c { 0 } else { piece };
             }
+            legal |= u8::from(touched == pieces.all) << d;
         }
         legal
-    }
-}
-
-/// The module cells next to a cell, read from its cached ring code, with
-/// the model's connectivity, leaving out the mover: the robot without the
-/// mover, as a search walks it (the cells themselves are not changed).
-struct Around<'a> {
-    lattice: &'a Lattice,
-    modules: &'a [u8],
-    /// Which ring directions connect: all eight, or the four edges.
-    mask: u8,
-    mover: usize,
-}
-
-impl Around<'_> {
-    /// Calls `f` with each module cell next to `cell` (the mover excepted).
-    #[inline]
-    fn for_each(&self, cell: usize, mut f: impl FnMut(usize)) {
-        let ring = self.lattice.ring();
-        let mut dirs = self.modules[self.lattice.ring_code(cell) as usize] & self.mask;
-        while dirs != 0 {
-            let nb = cell.wrapping_add_signed(ring[dirs.trailing_zeros() as usize & 7]);
-            dirs &= dirs - 1;
-            if nb != self.mover {
-                f(nb);
-            }
-        }
-    }
-}
-
-/// Scratch space and statistics of the searches, reused across queries.
-#[derive(Clone, Debug, Default)]
-pub(super) struct Search {
-    /// Per lattice cell: `epoch << 3 | group` once a search of this epoch
-    /// reached it.
-    mark: Vec<u32>,
-    epoch: u32,
-    queue: Vec<u32>,
-    /// The groups' current roots (searches that met share one).
-    root: [u8; 8],
-    /// See [`LegalityStats`].
-    open_moves: u64,
-    cuts: u64,
-    analyses: u64,
-    board_analyses: u64,
-    window9: u64,
-}
-
-/// The pieces a [`Search::pieces`] found.
-#[derive(Clone, Copy, Debug)]
-struct Pieces {
-    /// The searches that stopped growing (whole pieces), as bits of their roots.
-    finished: u8,
-    /// The root of the one search still growing: every module cell no
-    /// finished search reached belongs to its piece.
-    last: u8,
-    /// Bits of every piece's root.
-    all: u8,
-}
-
-impl Search {
-    /// Forgets the cells' marks (after the lattice was rebuilt).
-    pub(super) fn forget_cells(&mut self) {
-        // Freed, not cleared: a grown window's marks are allocated when a
-        // search next needs them, without the old ones beside them.
-        self.mark = Vec::new();
-    }
-
-    /// The analyses so far that needed a robot-wide search (board or lattice).
-    pub(super) fn robot_searches(&self) -> u64 {
-        self.analyses - self.window9
-    }
-
-    /// Of [`Search::robot_searches`], those on a small robot's bit board.
-    pub(super) fn board_searches(&self) -> u64 {
-        self.board_analyses
-    }
-
-    /// The pieces of the robot (as `around` walks it) that hold the
-    /// `groups` seed groups (`seeds` lists each group's cells as
-    /// `(group, cell)`; at most four groups). One breadth-first search
-    /// grows from all groups at once, a layer at a time; groups whose
-    /// searches meet are one piece; a group with nothing left to visit has
-    /// found a whole piece, and the rest go on until only one still grows.
-    fn pieces(&mut self, around: &Around<'_>, seeds: &[(u8, usize)], groups: usize) -> Pieces {
-        debug_assert!((2..=4).contains(&groups));
-        let len = around.lattice.len();
-        if self.mark.len() != len {
-            self.mark = vec![0; len];
-            self.epoch = 0;
-        }
-        self.epoch += 1;
-        if self.epoch >= 1 << 29 {
-            self.mark.fill(0);
-            self.epoch = 1;
-        }
-        let epoch = self.epoch << 3;
-        // Group and root indices are below 8, so the `& 7` indexing of these
-        // eight-slot arrays needs no bounds checks.
-        self.root = [0, 1, 2, 3, 4, 5, 6, 7];
-        let mut pending = [0u32; 8];
-        self.queue.clear();
-        for &(g, cell) in seeds {
-            self.mark[cell] = epoch | u32::from(g);
-            self.queue.push(cell as u32);
-            pending[g as usize & 7] += 1;
-        }
-        let mut growing = (1u8 << groups) - 1;
-        let mut finished = 0u8;
-        let mut head = 0;
-        let (mark, queue, root) = (&mut self.mark, &mut self.queue, &mut self.root);
-        while growing & (growing - 1) != 0 {
-            // Every growing group has cells waiting, so the queue is not empty.
-            let cell = queue[head] as usize;
-            head += 1;
-            let g = root[(mark[cell] & 7) as usize];
-            let gi = g as usize & 7;
-            pending[gi] -= 1;
-            around.for_each(cell, |nb| {
-                let m = mark[nb];
-                if m & !7 != epoch {
-                    mark[nb] = epoch | u32::from(g);
-                    queue.push(nb as u32);
-                    pending[gi] += 1;
-                    return;
-                }
-                let other = root[(m & 7) as usize];
-                if other != g {
-                    debug_assert!(finished & (1 << other) == 0, "a whole piece met another search");
-                    for r in root.iter_mut() {
-                        if *r == other {
-                            *r = g;
-                        }
-                    }
-                    pending[gi] += pending[other as usize & 7];
-                    pending[other as usize & 7] = 0;
-                    growing &= !(1 << other);
-                }
-            });
-            if pending[gi] == 0 && growing & (1 << g) != 0 {
-                growing &= !(1 << g);
-                finished |= 1 << g;
-            }
-        }
-        let all = root[..groups].iter().fold(0u8, |acc, &r| acc | (1 << r));
-        Pieces { finished, last: growing.trailing_zeros() as u8, all }
-    }
-
-    /// The root of the piece holding the module cell `cell`, after [`Search::pieces`].
-    #[inline]
-    fn piece_of(&self, cell: usize, pieces: &Pieces) -> u8 {
-        let m = self.mark[cell];
-        if m & !7 == self.epoch << 3 {
-            let root = self.root[(m & 7) as usize];
-            if pieces.finished & (1 << root) != 0 {
-                return root;
-            }
-        }
-        pieces.last
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rules::{WINDOW_CELLS, tables};
+    use crate::rules::tables;
 
     /// The per-byte tables say, for every single window cell, what the
     /// model's spread table says of each ring cell's neighbours: the ring
