@@ -5,24 +5,41 @@
 //! few, in hundreds of thousands of actions, for larger ones.
 //!
 //! A separate test binary, because it installs a counting global allocator.
+//! It counts only the allocations of the thread that runs the episodes: the
+//! test harness's own thread allocates now and then while the first
+//! measurement runs (4 allocations in about one run in five), and the
+//! simulator starts no threads.
 
 use modlearn_sim::{MotionModel, Pos, RandomController, Scenario, World, WorldConfig, default_shape, rng_from_seed};
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Whether this thread's allocations are counted (a const-initialised
+    /// `Cell`, so reading it allocates nothing).
+    static COUNTED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count_allocation() {
+    if COUNTED.try_with(Cell::get).unwrap_or(false) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count_allocation();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count_allocation();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -36,9 +53,11 @@ fn allocations_in_episodes(mut world: World, episodes: usize) -> usize {
         world.run_episode(&mut RandomController, &mut rng, &mut ());
     }
     let before = ALLOCATIONS.load(Ordering::Relaxed);
+    COUNTED.with(|c| c.set(true));
     for _ in 0..episodes {
         world.run_episode(&mut RandomController, &mut rng, &mut ());
     }
+    COUNTED.with(|c| c.set(false));
     ALLOCATIONS.load(Ordering::Relaxed) - before
 }
 
