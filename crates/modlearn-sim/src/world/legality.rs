@@ -383,10 +383,7 @@ impl World {
         for d in bits(targets) {
             let target = c.wrapping_add_signed(ring[d]);
             let mut touched = 0u8;
-            let mut dirs = around.modules[around.lattice.ring_code(target) as usize] & around.mask;
-            while dirs != 0 {
-                let nb = target.wrapping_add_signed(ring[dirs.trailing_zeros() as usize & 7]);
-                dirs &= dirs - 1;
+            for nb in around.next_to(target) {
                 let piece = 1 << self.search.piece_of(nb, &pieces);
                 touched |= if nb == c { 0 } else { piece };
             }

@@ -18,6 +18,24 @@ pub(super) struct Around<'a> {
     pub(super) modules_count: usize,
 }
 
+impl Around<'_> {
+    /// The module cells next to `cell` (the mover among them, if it is
+    /// next to `cell`: the callers tell it by its mark or its cell).
+    #[inline]
+    pub(super) fn next_to(&self, cell: usize) -> impl Iterator<Item = usize> + use<'_> {
+        let ring = self.lattice.ring();
+        let mut dirs = self.modules[self.lattice.ring_code(cell) as usize] & self.mask;
+        std::iter::from_fn(move || {
+            if dirs == 0 {
+                return None;
+            }
+            let d = dirs.trailing_zeros() as usize & 7;
+            dirs &= dirs - 1;
+            Some(cell.wrapping_add_signed(ring[d]))
+        })
+    }
+}
+
 /// Scratch space and statistics of the searches, reused across queries.
 #[derive(Clone, Debug, Default)]
 pub(super) struct Search {
@@ -126,8 +144,6 @@ impl Search {
         let mut growing = (1u8 << groups) - 1;
         let mut finished = 0u8;
         let (mark, queue, root) = (&mut self.mark[..], &mut self.queue[..], &mut self.root);
-        let (lattice, modules, mask) = (around.lattice, around.modules, around.mask);
-        let ring = lattice.ring();
         while growing & (growing - 1) != 0 {
             // The growing search with the fewest cells waiting grows until
             // it has more waiting than the next fewest (or meets another):
@@ -163,10 +179,7 @@ impl Search {
                 let before = tail[g];
                 // The groups of the neighbours earlier visits reached.
                 let mut met = 0u32;
-                let mut dirs = modules[lattice.ring_code(cell) as usize] & mask;
-                while dirs != 0 {
-                    let nb = cell.wrapping_add_signed(ring[dirs.trailing_zeros() as usize & 7]);
-                    dirs &= dirs - 1;
+                for nb in around.next_to(cell) {
                     let m = mark[nb];
                     let fresh = m >> 8 != epoch;
                     met |= if fresh { 0 } else { m };
