@@ -372,7 +372,7 @@ pub fn rules(data: &[u8]) {
         }
         let table = set.table(mode);
         for o in (0..mode.size()).step_by(7) {
-            let o = modlearn_sim::Observation(o as u16);
+            let o = modlearn_sim::Observation(o as u32);
             let first = set.rules.iter().find(|r| r.pattern.matches(o, mode)).map_or(Action::Nop, |r| r.action);
             assert_eq!(table.action(o), first, "observation {} expands to another action", o.0);
         }

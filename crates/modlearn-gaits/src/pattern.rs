@@ -151,7 +151,7 @@ impl Rule {
 pub fn expand(rules: &[Rule], mode: ObservationMode) -> RuleTable {
     let mut table = RuleTable::new(mode);
     for i in 0..mode.size() {
-        let o = Observation(i as u16);
+        let o = Observation(i as u32);
         if let Some(rule) = rules.iter().find(|r| r.pattern.matches(o, mode)) {
             table.set(o, rule.action);
         }

@@ -394,7 +394,7 @@ mod tests {
         for mode in [ObservationMode::Binary, ObservationMode::Ternary] {
             let mut table = RuleTable::new(mode);
             for (i, o) in (0..mode.size()).step_by(7).enumerate() {
-                table.set(Observation(o as u16), Action::ALL[i % 8]);
+                table.set(Observation(o as u32), Action::ALL[i % 8]);
             }
             let set = RuleSet::from_table(&table);
             let text = set.to_text("a test table");

@@ -43,7 +43,7 @@ pub fn convert_policy(policy: &PolicyFile, to: ObservationMode) -> Result<Policy
         )),
         _ => {
             let map: Vec<usize> = (0..ObservationMode::Ternary.size())
-                .map(|t| binary_of_ternary(Observation(t as u16)).index())
+                .map(|t| binary_of_ternary(Observation(t as u32)).index())
                 .collect();
             let tables = policy
                 .tables
@@ -70,7 +70,7 @@ mod tests {
     #[test]
     fn every_binary_observation_is_its_own_image() {
         // A ternary observation with no 2 reads the same cells as the binary one.
-        for b in 0..256u16 {
+        for b in 0..256u32 {
             let digits = Observation(b).digits(ObservationMode::Binary);
             let t = Observation::from_digits(digits, ObservationMode::Ternary);
             assert_eq!(binary_of_ternary(t), Observation(b));

@@ -40,7 +40,7 @@ pub fn extract_rules(policy: &PolicyFile, table_index: usize) -> Result<Vec<Extr
         .map(|(o, (theta, &visits))| {
             let a = argmax(theta, ActionSet::ALL);
             ExtractedRule {
-                observation: Observation(o as u16),
+                observation: Observation(o as u32),
                 action: Action::ALL[a],
                 probability: softmax(theta, policy.tau)[a],
                 visits,

@@ -87,7 +87,7 @@ pub fn table_from_rules(rules: &RuleTable, strength: f64) -> Vec<[f64; NUM_ACTIO
     (0..rules.mode().size())
         .map(|o| {
             let mut row = [0.0; NUM_ACTIONS];
-            row[rules.action(modlearn_sim::Observation(o as u16)).index()] = strength;
+            row[rules.action(modlearn_sim::Observation(o as u32)).index()] = strength;
             row
         })
         .collect()

@@ -322,7 +322,7 @@ pub fn table(actions: &[i64], mode: ObservationMode) -> PyResult<RuleTable> {
     }
     let mut t = RuleTable::new(mode);
     for (o, &a) in actions.iter().enumerate() {
-        t.set(modlearn_sim::Observation(o as u16), crate::episode::action(a)?);
+        t.set(modlearn_sim::Observation(o as u32), crate::episode::action(a)?);
     }
     Ok(t)
 }
@@ -336,7 +336,7 @@ pub fn gait_table(name: &str, motion: &str, observation: &str) -> PyResult<Vec<u
         "hand-shape" => modlearn_gaits::hand_shape(motion, mode),
         other => return Err(value_error(format!("unknown gait `{other}` (expected hand-fast or hand-shape)"))),
     };
-    Ok((0..mode.size()).map(|o| t.action(modlearn_sim::Observation(o as u16)).index() as u8).collect())
+    Ok((0..mode.size()).map(|o| t.action(modlearn_sim::Observation(o as u32)).index() as u8).collect())
 }
 
 /// Runs episodes as `modlearn run --json` does; returns its JSON (plus the

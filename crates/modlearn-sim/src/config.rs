@@ -1,34 +1,38 @@
 //! The world's settings (SPEC sections 3, 4 and 6), each an enum with its SPEC name.
 
-use std::fmt;
-use std::str::FromStr;
-
-/// Generates `name()`, `ALL`, `Display` and `FromStr` for a settings enum from its SPEC names.
+/// Generates `name()`, `ALL`, `Display` and `FromStr` for a settings enum
+/// from its SPEC names: `named_enum!(Type, "what it is", { Variant => "name", ... })`.
+/// Every crate's option enums use it, so that names, messages and parsing
+/// are the same everywhere (an unknown name is an [`UnknownValue`]).
+#[macro_export]
 macro_rules! named_enum {
     ($ty:ident, $what:literal, { $($variant:ident => $name:literal),+ $(,)? }) => {
         impl $ty {
             /// Every value, in declaration order.
             pub const ALL: &'static [$ty] = &[$($ty::$variant),+];
 
-            /// The SPEC name of this value, as used in configs, scenarios and traces.
+            /// Every value's name, in declaration order.
+            pub const NAMES: &'static [&'static str] = &[$($name),+];
+
+            /// The name of this value, as used in configs, scenarios and traces.
             pub const fn name(self) -> &'static str {
                 match self { $($ty::$variant => $name),+ }
             }
         }
 
-        impl fmt::Display for $ty {
-            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        impl ::std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut ::std::fmt::Formatter<'_>) -> ::std::fmt::Result {
                 f.pad(self.name())
             }
         }
 
-        impl FromStr for $ty {
-            type Err = UnknownValue;
+        impl ::std::str::FromStr for $ty {
+            type Err = $crate::UnknownValue;
 
-            fn from_str(s: &str) -> Result<Self, UnknownValue> {
+            fn from_str(s: &str) -> ::std::result::Result<Self, $crate::UnknownValue> {
                 match s {
                     $($name => Ok($ty::$variant),)+
-                    _ => Err(UnknownValue {
+                    _ => Err($crate::UnknownValue {
                         what: $what,
                         value: s.to_string(),
                         expected: &[$($name),+],

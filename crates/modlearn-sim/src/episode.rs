@@ -205,17 +205,6 @@ impl EpisodeSummary {
     }
 }
 
-/// Reusable buffers of the episode loop.
-#[derive(Clone, Debug, Default)]
-pub(crate) struct EpisodeBuffers {
-    pub(crate) order: Vec<u32>,
-    pub(crate) start_x: Vec<i32>,
-    pub(crate) local: Vec<i32>,
-    /// Decision timing `turn-start`: each module's observation and choice at
-    /// the turn's start, by id.
-    pub(crate) plan: Vec<(Observation, Action)>,
-}
-
 impl World {
     /// Runs one episode from a fresh start configuration (SPEC section 6):
     /// `T` turns, every module acting once a turn in the configured order,

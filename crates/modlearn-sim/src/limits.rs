@@ -133,7 +133,7 @@ pub fn window_cells(config: &WorldConfig, obstacles: &[Pos], robot: RobotBox) ->
         all.y_max = all.y_max.max(p.y as i64);
         obstacle_top = Some(obstacle_top.map_or(p.y as i64, |y| y.max(p.y as i64)));
     }
-    let (x0, x1, y1) = crate::world::first_window(all.x_min, all.x_max, all.y_max, config.turns, robot.modules);
+    let (x0, x1, y1) = first_window(all.x_min, all.x_max, all.y_max, config.turns, robot.modules);
     let reach = crate::lattice::Reach::of_episodes(
         robot.modules,
         robot.x_min,
@@ -157,6 +157,15 @@ pub fn trace_bytes(modules: usize, obstacles: usize, turns: u32) -> u64 {
     let actions = (modules as u64).saturating_mul(turns as u64);
     // The header and end lines: 26 bytes per cell, 12 per local reward.
     actions.saturating_mul(TRACE_BYTES_PER_ACTION).saturating_add(cells.saturating_mul(38)).saturating_add(512)
+}
+
+/// The box `(xmin, xmax, ymax)` the first lattice window of a world covers,
+/// given the box of its start shape and obstacles: room for a typical
+/// episode's travel (the window grows if it is not enough).
+pub(crate) fn first_window(xmin: i64, xmax: i64, ymax: i64, turns: u32, modules: usize) -> (i64, i64, i64) {
+    let t = turns as i64;
+    let n = modules.min(64) as i64;
+    (xmin.saturating_sub(t.min(64)), xmax.saturating_add(t.min(256)), ymax.saturating_add(n))
 }
 
 #[cfg(test)]

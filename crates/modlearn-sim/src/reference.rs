@@ -180,9 +180,9 @@ pub fn observe(
     m: usize,
     mode: ObservationMode,
     ground: GroundMode,
-) -> u16 {
+) -> u32 {
     let modules: HashSet<Pos> = positions.iter().copied().collect();
-    let base: u16 = match mode {
+    let base: u32 = match mode {
         ObservationMode::Binary => 2,
         ObservationMode::Ternary => 3,
     };

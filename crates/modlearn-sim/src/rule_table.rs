@@ -42,7 +42,7 @@ impl RuleTable {
 
     /// The rules, in observation order.
     pub fn rules(&self) -> impl Iterator<Item = (Observation, Action)> + '_ {
-        self.actions.iter().enumerate().filter_map(|(i, a)| a.map(|a| (Observation(i as u16), a)))
+        self.actions.iter().enumerate().filter_map(|(i, a)| a.map(|a| (Observation(i as u32), a)))
     }
 
     /// The number of rules.

@@ -21,7 +21,6 @@
 use crate::config::{DecisionTiming, GroundMode, ModuleOrder, MotionModel, ObservationMode, UnknownValue};
 use crate::geometry::Pos;
 use crate::limits;
-use crate::reference;
 use crate::shape::default_shape;
 use std::fmt;
 
@@ -282,7 +281,7 @@ impl Scenario {
             // The default shape (`modules = N`) is one piece under both models.
             return Ok(());
         }
-        let pieces = reference::components(&self.modules, motion);
+        let pieces = crate::shape::pieces(&self.modules, motion);
         if pieces.len() <= 1 {
             return Ok(());
         }

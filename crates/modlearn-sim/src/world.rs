@@ -5,7 +5,6 @@ use crate::config::{GroundMode, MotionModel, ObservationMode, WorldConfig};
 use crate::geometry::{Action, Direction, Pos};
 use crate::lattice::{Cell, Lattice, Reach};
 use crate::random::{SimRng, below};
-use crate::reference;
 use crate::rules::{MoveTables, POW3, SOLID, Verdict, VerdictTable, tables, verdict_of};
 
 mod legality;
@@ -30,10 +29,11 @@ impl ModuleId {
     }
 }
 
-/// A module's observation index: `0..256` (binary) or `0..6561` (ternary).
+/// A module's observation index: `0..256` (binary) or `0..6561` (ternary),
+/// times the sensors' values when the world has sensors (SPEC v3 section 13).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct Observation(pub u16);
+pub struct Observation(pub u32);
 
 impl Observation {
     /// The index, for table lookups.
@@ -59,11 +59,11 @@ impl Observation {
 
     /// The observation with the given neighbour codes.
     pub fn from_digits(digits: [u8; 8], mode: ObservationMode) -> Observation {
-        let base: u16 = match mode {
+        let base: u32 = match mode {
             ObservationMode::Binary => 2,
             ObservationMode::Ternary => 3,
         };
-        Observation(digits.iter().rev().fold(0u16, |acc, &d| acc * base + d as u16))
+        Observation(digits.iter().rev().fold(0u32, |acc, &d| acc * base + d as u32))
     }
 }
 
@@ -112,7 +112,7 @@ pub struct World {
     verdicts: &'static VerdictTable,
     /// The window spread table of this world's motion model.
     spread: &'static [[u32; 256]; crate::rules::WINDOW_CELLS],
-    buffers: crate::episode::EpisodeBuffers,
+    buffers: EpisodeBuffers,
 }
 
 impl World {
@@ -131,7 +131,8 @@ impl World {
             xmax = xmax.max(p.x);
             ymax = ymax.max(p.y);
         }
-        let (x0, x1, y1) = first_window(xmin as i64, xmax as i64, ymax as i64, config.turns, shape.len());
+        let (x0, x1, y1) =
+            crate::limits::first_window(xmin as i64, xmax as i64, ymax as i64, config.turns, shape.len());
         let robot = crate::limits::RobotBox::of(shape);
         let obstacle_top = obstacles.iter().map(|p| p.y as i64).max();
         let reach = Reach::of_episodes(shape.len(), robot.x_min, robot.x_max, robot.y_max, obstacle_top, config.turns);
@@ -218,11 +219,11 @@ impl World {
         self.sum_x() as f64 / self.len() as f64
     }
 
-    pub(crate) fn buffers(&self) -> &crate::episode::EpisodeBuffers {
+    pub(crate) fn buffers(&self) -> &EpisodeBuffers {
         &self.buffers
     }
 
-    pub(crate) fn buffers_mut(&mut self) -> &mut crate::episode::EpisodeBuffers {
+    pub(crate) fn buffers_mut(&mut self) -> &mut EpisodeBuffers {
         &mut self.buffers
     }
 
@@ -321,8 +322,8 @@ impl World {
             code -= 2 * (POW3[3] + POW3[4] + POW3[5]);
         }
         let observation = match self.config.observation {
-            ObservationMode::Ternary => Observation(code),
-            ObservationMode::Binary => Observation(self.tables.to_binary[code as usize] as u16),
+            ObservationMode::Ternary => Observation(u32::from(code)),
+            ObservationMode::Binary => Observation(u32::from(self.tables.to_binary[code as usize])),
         };
         (observation, ring)
     }
@@ -431,13 +432,15 @@ impl World {
     }
 }
 
-/// The box `(xmin, xmax, ymax)` the first lattice window of a world covers,
-/// given the box of its start shape and obstacles: room for a typical
-/// episode's travel (the window grows if it is not enough).
-pub(crate) fn first_window(xmin: i64, xmax: i64, ymax: i64, turns: u32, modules: usize) -> (i64, i64, i64) {
-    let t = turns as i64;
-    let n = modules.min(64) as i64;
-    (xmin.saturating_sub(t.min(64)), xmax.saturating_add(t.min(256)), ymax.saturating_add(n))
+/// Reusable buffers of the episode loop.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct EpisodeBuffers {
+    pub(crate) order: Vec<u32>,
+    pub(crate) start_x: Vec<i32>,
+    pub(crate) local: Vec<i32>,
+    /// Decision timing `turn-start`: each module's observation and choice at
+    /// the turn's start, by id.
+    pub(crate) plan: Vec<(Observation, Action)>,
 }
 
 /// Checks a start shape against obstacles and the model's connectivity.
@@ -464,7 +467,7 @@ fn validate(motion: MotionModel, obstacles: &[Pos], shape: &[Pos]) -> Result<(),
     if let Some(&p) = shape.iter().find(|p| obstacle_cells.contains(p)) {
         return Err(SetupError::OnObstacle(p));
     }
-    let pieces = reference::components(shape, motion);
+    let pieces = crate::shape::pieces(shape, motion);
     if pieces.len() > 1 {
         return Err(SetupError::Disconnected { motion, pieces: pieces.len(), example: pieces[1][0] });
     }

@@ -126,7 +126,7 @@ pub fn greedy_table(table: &BoltzmannTable, mode: ObservationMode) -> RuleTable 
     for o in 0..table.obs_size().min(mode.size()) {
         let a = table.greedy(o);
         if a != Action::Nop {
-            out.set(modlearn_sim::Observation(o as u16), a);
+            out.set(modlearn_sim::Observation(o as u32), a);
         }
     }
     out

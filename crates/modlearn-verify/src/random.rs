@@ -3,8 +3,8 @@
 //! speeds, stalls and their witnesses.
 
 use crate::chain::{self, Progress, TurnGraph};
-use crate::physics::{self, Physics, ShapeId};
-use crate::witness::{self, WitnessKind, make_witness};
+use crate::physics::Physics;
+use crate::witness::{self, WitnessKind, boundary, make_witness};
 use crate::{Analysis, Context, Options, SpeedGroup, VerifyError, Witness, ZERO_SPEED, classes, graph};
 use modlearn_sim::ModuleOrder;
 
@@ -137,17 +137,6 @@ fn step(g: &TurnGraph, p: &[f64]) -> Vec<f64> {
         }
     }
     q
-}
-
-/// The random-order start's module ids: module `labels[j]` (or `j`, for a
-/// shared table) on the start shape's cell `j`.
-pub(crate) fn ids_of(ctx: &Context<'_>, labels: u64) -> Vec<u32> {
-    (0..ctx.n).map(|j| if ctx.per_module { physics::nibble(labels, j) as u32 } else { j as u32 }).collect()
-}
-
-pub(crate) fn boundary(g: &TurnGraph, b: u32) -> (ShapeId, u64) {
-    let (shape, _, labels) = chain::unpack(g.keys[b as usize]);
-    (shape, labels)
 }
 
 fn stall_witness(

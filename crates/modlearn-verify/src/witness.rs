@@ -6,7 +6,6 @@
 use crate::chain::{self, TurnGraph};
 use crate::controller::Deterministic;
 use crate::physics::{Physics, ShapeId, nibble};
-use crate::random::{boundary, ids_of};
 use crate::{Context, VerifyError, graph};
 use modlearn_sim::{
     ActionEvent, EpisodeOutcome, ModuleId, ModuleOrder, Observer, Pos, TraceWriter, World, WorldConfig,
@@ -359,4 +358,15 @@ pub(crate) fn finish_witness(
         }
     }
     Ok(Witness { kind, start, schedule, prefix_turns, cycle_turns, cycle_displacement, order, trace, snapshots })
+}
+
+/// The random-order start's module ids: module `labels[j]` (or `j`, for a
+/// shared table) on the start shape's cell `j`.
+fn ids_of(ctx: &Context<'_>, labels: u64) -> Vec<u32> {
+    (0..ctx.n).map(|j| if ctx.per_module { nibble(labels, j) as u32 } else { j as u32 }).collect()
+}
+
+pub(crate) fn boundary(g: &TurnGraph, b: u32) -> (ShapeId, u64) {
+    let (shape, _, labels) = chain::unpack(g.keys[b as usize]);
+    (shape, labels)
 }

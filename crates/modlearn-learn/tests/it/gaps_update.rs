@@ -28,7 +28,7 @@ fn gaps_update_matches_a_hand_computed_episode() {
     let mut rec = Recorder::default();
     let summary = world.run_episode(&mut gaps, &mut rng_from_seed(3), &mut rec);
 
-    let seen: Vec<(u32, u16, Action, bool)> =
+    let seen: Vec<(u32, u32, Action, bool)> =
         rec.0.iter().map(|e| (e.module.0, e.observation.0, e.action, e.outcome.moved)).collect();
     assert_eq!(
         seen,

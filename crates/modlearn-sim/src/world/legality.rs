@@ -31,7 +31,8 @@
 //! tests in `tests/it/legality.rs` and `tests/it/differential.rs`.
 
 use super::search::Around;
-use super::{RingRead, World, window};
+use super::window::{self, bits};
+use super::{RingRead, World};
 use crate::board::{self, BOARD_MAX_MODULES};
 use crate::config::MotionModel;
 use crate::geometry::{Action, ActionSet, OFFSETS, Pos, ring_sets};
@@ -173,18 +174,6 @@ pub struct LegalityStats {
     /// Of those, the ones a large robot's 9×9 window decided (the rest
     /// needed a search of the lattice).
     pub window9: u64,
-}
-
-/// The set bits of a mask, as indices.
-#[inline]
-pub(super) fn bits(mut mask: u8) -> impl Iterator<Item = usize> {
-    std::iter::from_fn(move || {
-        (mask != 0).then(|| {
-            let d = mask.trailing_zeros() as usize;
-            mask &= mask - 1;
-            d
-        })
-    })
 }
 
 impl World {

@@ -11,7 +11,18 @@
 //! decides every move.
 
 use crate::rules::RequiredPieces;
-use crate::world::legality::bits;
+
+/// The set bits of a mask, as indices.
+#[inline]
+pub(super) fn bits(mut mask: u8) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        (mask != 0).then(|| {
+            let d = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            d
+        })
+    })
+}
 
 /// Bits between two rows.
 const STRIDE: u32 = 10;
