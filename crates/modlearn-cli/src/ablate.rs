@@ -6,16 +6,18 @@
 //! one at a time. Writes `ablation.md` and `ablation.csv`.
 
 use crate::output::{mean_std, write_atomic};
-use crate::train::{ResolvedTrain, SeedRun, progress_bar, train_seeds};
+use crate::train::{progress_bar, train_seeds};
 use anyhow::{Context, Result};
 use clap::Args;
 use modlearn_gaits::Gait;
+use modlearn_learn::SeedRun;
 use modlearn_learn::stats;
 use modlearn_learn::{
     Algo, BEST_BASELINE, BEST_IGAPS_BASELINE, BEST_SHARE_PARAMS, BEST_SHARE_REWARD, BEST_STAGE_SOFTEN, BEST_TAU_END,
     BEST_TAU_END_EPISODES, BEST_TAU_END_START, BEST_TAU_EPISODES, BEST_TAU_START, BaselinePer, Credit, Init, LastStage,
     LearnConfig, Mask, Normalize, Preset, StageEnd, StageRestart, WorldSpec, block_means,
 };
+use modlearn_run::ResolvedTrain;
 use modlearn_sim::{MotionModel, ObservationMode, rng_from_seed};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -251,7 +253,7 @@ struct Row {
 }
 
 fn world_spec(motion: MotionModel, modules: usize, turns: u32) -> WorldSpec {
-    crate::train::default_world(motion, modules, turns)
+    modlearn_run::default_world(motion, modules, turns)
 }
 
 /// The mean reward of `hand-fast` over `episodes` episodes (seed 1).
@@ -464,13 +466,13 @@ fn row_lines(row: &Row, motion: MotionModel, modules: usize, hand: f64) -> (Stri
 
 pub fn main(args: AblateArgs) -> Result<()> {
     let started = Instant::now();
-    crate::limits::check_seeds(args.seeds)?;
-    crate::limits::check_threads(args.threads)?;
+    modlearn_run::check_seeds(args.seeds)?;
+    modlearn_run::check_threads(args.threads)?;
     anyhow::ensure!(args.seeds > 0 && args.episodes > 0, "--seeds and --episodes must be at least 1");
-    crate::limits::check_items("hand-fast episodes' rewards", args.eval_episodes as u64, 8)?;
+    modlearn_run::check_items("hand-fast episodes' rewards", args.eval_episodes as u64, 8)?;
     for &motion in &args.motion {
         let world = modlearn_sim::WorldConfig { motion, turns: args.turns, ..Default::default() };
-        crate::limits::check_default_world(&world, &[], args.modules, modlearn_sim::Pos::new(0, 0))?;
+        modlearn_run::check_default_world(&world, &[], args.modules, modlearn_sim::Pos::new(0, 0))?;
     }
     let schedule =
         args.igaps.then(|| args.schedule.clone().unwrap_or_else(|| LearnConfig::default().schedule_for(args.modules)));

@@ -76,14 +76,14 @@ pub struct BenchArgs {
 pub fn main(args: BenchArgs) -> Result<()> {
     anyhow::ensure!(args.repeats > 0 && args.actions > 0, "--repeats and --actions must be positive");
     anyhow::ensure!(args.turns > 0, "--turns must be at least 1");
-    crate::limits::check_items("repeats' rates", args.repeats as u64, 8)?;
+    modlearn_run::check_items("repeats' rates", args.repeats as u64, 8)?;
     let mut rows = Vec::new();
     for &motion in &args.motion {
         for &mask in &args.mask {
             for &n in &args.modules {
                 anyhow::ensure!(n > 0, "module counts must be positive");
                 let config = WorldConfig { motion, turns: args.turns, ..WorldConfig::default() };
-                crate::limits::check_default_world(&config, &[], n, Pos::new(0, 0))?;
+                modlearn_run::check_default_world(&config, &[], n, Pos::new(0, 0))?;
                 let mut world = World::new(config, &[], &default_shape(n, Pos::new(0, 0)))?;
                 let per_episode = n as u64 * args.turns as u64;
                 let episodes = args.actions.div_ceil(per_episode).max(1);

@@ -6,18 +6,38 @@
 //! whole checkpoint, and `--resume` falls back to the previous generation
 //! (and says so) when the newest is missing, truncated or corrupt.
 
-use crate::limits;
-use crate::train::ResolvedTrain;
 use anyhow::{Context, Result, bail};
-use modlearn_learn::{Checkpoint, Trainer};
-use serde::{Deserialize, Serialize};
+use modlearn_learn::Trainer;
+use modlearn_run::{CheckpointStore, ResolvedTrain, SeedCheckpoint, read_text, resume_trainer};
 use std::path::{Path, PathBuf};
 
-/// The per-seed file of a checkpoint: the trainer's state and the wall time so far.
-#[derive(Serialize, Deserialize)]
-pub struct SeedCheckpoint {
-    pub wall_seconds: f64,
-    pub trainer: Checkpoint,
+/// A run folder as the seed loop's checkpoint store.
+pub struct RunFolder {
+    dir: PathBuf,
+}
+
+impl RunFolder {
+    /// The run folder `dir`.
+    pub fn new(dir: &Path) -> RunFolder {
+        RunFolder { dir: dir.to_path_buf() }
+    }
+}
+
+impl CheckpointStore for RunFolder {
+    fn load(&self, cfg: &ResolvedTrain, seed: u64) -> Result<Option<(Trainer, f64)>> {
+        load(cfg, &self.dir, seed)
+    }
+
+    fn save(&self, seed: u64, checkpoint: &SeedCheckpoint) -> Result<()> {
+        write(&self.dir, seed, checkpoint)
+    }
+
+    fn kept(&self, seed: u64, last: u64) -> String {
+        match Some(path(&self.dir, seed)).filter(|p| p.exists()) {
+            Some(p) => format!("the last good checkpoint, {} (episode {last}), is kept", p.display()),
+            None => "no checkpoint had been written yet".to_string(),
+        }
+    }
 }
 
 /// The newest checkpoint of `seed` in the run folder `dir`.
@@ -51,12 +71,11 @@ pub fn load_finished(cfg: &ResolvedTrain, dir: &Path, seed: u64) -> Result<Train
 
 /// Reads one checkpoint file and resumes a trainer from it.
 fn load_one(cfg: &ResolvedTrain, file: &Path) -> Result<(Trainer, f64)> {
-    let text = limits::read_text(file, "checkpoint")?;
+    let text = read_text(file, "checkpoint")?;
     let ck: SeedCheckpoint = serde_json::from_str(&text).map_err(|e| {
         anyhow::anyhow!("{}:{}:{}: corrupt or truncated checkpoint: {e}", file.display(), e.line(), e.column())
     })?;
-    let trainer = crate::family::resume_trainer(&cfg.spec, cfg.family.as_ref(), &cfg.learn, ck.trainer)
-        .with_context(|| format!("cannot resume from {}", file.display()))?;
+    let trainer = resume_trainer(cfg, ck.trainer).with_context(|| format!("cannot resume from {}", file.display()))?;
     Ok((trainer, ck.wall_seconds))
 }
 

@@ -1,12 +1,13 @@
 //! `modlearn eval`: a learned policy's reward over fresh episodes.
 
-use crate::policy::{load_policy, rules_table, rules_world_defaults};
-use crate::run::{RunArgs, report};
-use crate::setup::{Sizes, WorldArgs};
+use crate::run::{parse_episodes, print_record};
 use anyhow::Result;
 use clap::Args;
 use modlearn_learn::EvalMode;
-use modlearn_sim::rng_from_seed;
+use modlearn_run::{
+    RunRecord, Sizes, WorldOptions, check_items, family_json, family_rows, family_text, load_policy, rules_table,
+    rules_world_defaults, run_episodes,
+};
 use std::path::PathBuf;
 
 /// Flags of `modlearn eval`. With a world family (`--scenario` repeated or a
@@ -15,7 +16,7 @@ use std::path::PathBuf;
 #[derive(Args, Debug)]
 pub struct EvalArgs {
     #[command(flatten)]
-    pub world: WorldArgs,
+    pub world: WorldOptions,
     /// The policy file (`policy.json` of a `modlearn train` output folder)
     #[arg(long, value_name = "FILE", required_unless_present = "rules")]
     pub policy: Option<PathBuf>,
@@ -30,7 +31,7 @@ pub struct EvalArgs {
     #[arg(long)]
     pub sample: bool,
     /// Number of episodes K
-    #[arg(long, short = 'k', default_value_t = 1000)]
+    #[arg(long, short = 'k', default_value_t = 1000, allow_negative_numbers = true, value_parser = parse_episodes)]
     pub episodes: usize,
     /// Seed
     #[arg(long, default_value_t = 1)]
@@ -42,7 +43,6 @@ pub struct EvalArgs {
 }
 
 pub fn main(args: EvalArgs) -> Result<()> {
-    anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
     if let Some(path) = &args.rules {
         return eval_rules(&args, path);
     }
@@ -67,30 +67,24 @@ pub fn main(args: EvalArgs) -> Result<()> {
     let name = format!("{}{}", if greedy { "greedy:" } else { "policy:" }, policy_path.display());
     if world_args.is_family() {
         let members = world_args.resolve_family()?;
-        crate::limits::check_items("episodes' rewards", args.episodes as u64, 8)?;
-        let rows = crate::per_world::evaluate(&members, args.episodes, args.seed, |world| {
-            Ok(Box::new(policy.controller(world, mode)?))
-        })?;
-        crate::per_world::print(&rows, &members[0].resolved.config, &name, args.seed, args.episodes, args.json);
+        check_items("episodes' rewards", args.episodes as u64, 8)?;
+        let rows =
+            family_rows(&members, args.episodes, args.seed, |world| Ok(Box::new(policy.controller(world, mode)?)))?;
+        let config = &members[0].resolved.config;
+        if args.json {
+            println!("{}", family_json(&rows, config, &name, args.seed, args.episodes));
+        } else {
+            print!("{}", family_text(&rows, config, &name, args.seed, args.episodes));
+        }
         return Ok(());
     }
     let resolved = world_args.resolve()?;
     let mut world = resolved.world()?;
-    crate::limits::check_items("episodes' rewards", args.episodes as u64, 8)?;
+    check_items("episodes' rewards", args.episodes as u64, 8)?;
     let mut ctrl = policy.controller(&world, mode)?;
-    let mut rng = rng_from_seed(args.seed);
-    let started = std::time::Instant::now();
-    let rewards: Vec<f64> =
-        (0..args.episodes).map(|_| world.run_episode(&mut ctrl, &mut rng, &mut ()).reward).collect();
-    let run = RunArgs {
-        world: args.world,
-        episodes: args.episodes,
-        seed: args.seed,
-        controller: name,
-        trace: None,
-        json: args.json,
-    };
-    report(&run, &resolved, world.len(), &rewards, started.elapsed().as_secs_f64());
+    let run = run_episodes(&mut world, &mut ctrl, args.episodes, args.seed, false, None)?;
+    let record = RunRecord::new(&resolved.config, world.len(), &name, args.seed, &run.rewards, run.wall_seconds);
+    print_record(&record, world_args.scenario.first().and_then(|p| p.to_str()), args.json);
     Ok(())
 }
 
@@ -102,18 +96,8 @@ fn eval_rules(args: &EvalArgs, path: &std::path::Path) -> Result<()> {
     let resolved = world_args.resolve()?;
     let mut world = resolved.world()?;
     let mut ctrl = rules_table(path, &world)?;
-    let mut rng = rng_from_seed(args.seed);
-    let started = std::time::Instant::now();
-    let rewards: Vec<f64> =
-        (0..args.episodes).map(|_| world.run_episode(&mut ctrl, &mut rng, &mut ()).reward).collect();
-    let run = RunArgs {
-        world: args.world.clone(),
-        episodes: args.episodes,
-        seed: args.seed,
-        controller: name,
-        trace: None,
-        json: args.json,
-    };
-    report(&run, &resolved, world.len(), &rewards, started.elapsed().as_secs_f64());
+    let run = run_episodes(&mut world, &mut ctrl, args.episodes, args.seed, false, None)?;
+    let record = RunRecord::new(&resolved.config, world.len(), &name, args.seed, &run.rewards, run.wall_seconds);
+    print_record(&record, world_args.scenario.first().and_then(|p| p.to_str()), args.json);
     Ok(())
 }

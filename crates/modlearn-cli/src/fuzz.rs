@@ -10,8 +10,9 @@
 //! every file of `fuzz/corpus/<target>/` on stable Rust, so `cargo test`
 //! keeps what the fuzzers found.
 
-use crate::train::{ResolvedTrain, TrainArgs};
+use crate::train::TrainArgs;
 use modlearn_learn::{EvalMode, PolicyFile, Trainer, extract_rules};
+use modlearn_run::ResolvedTrain;
 use modlearn_show::{GifOptions, HtmlOptions, SvgOptions, Trace, render_gif, render_html, render_svg};
 use modlearn_sim::limits::{MAX_COORD, world_bytes};
 use modlearn_sim::reference;
@@ -33,7 +34,7 @@ const FUZZ_MODULES: usize = 10_000;
 const FUZZ_ACTIONS: u64 = 20_000;
 
 fn setup() {
-    crate::limits::set_max_memory(Some(FUZZ_MEMORY));
+    modlearn_run::set_front_end(modlearn_run::FrontEnd::Cli { max_memory: Some(FUZZ_MEMORY) });
 }
 
 /// A world small enough to simulate in a check: `(world, turns)` for at most
@@ -75,7 +76,7 @@ pub fn scenario(data: &[u8]) {
             turns: sc.turns.unwrap_or(50),
             timing: sc.timing.unwrap_or_default(),
         };
-        if crate::limits::check_world(&config, &sc.obstacles, &sc.modules).is_err() {
+        if modlearn_run::check_world(&config, &sc.obstacles, &sc.modules).is_err() {
             continue;
         }
         match World::new(config, &sc.obstacles, &sc.modules) {
@@ -120,14 +121,14 @@ pub fn config(data: &[u8]) {
     // A first line `# preset NAME` (a TOML comment) adds `--preset NAME`.
     let preset = text.lines().next().and_then(|l| l.strip_prefix("# preset ")).and_then(|p| p.trim().parse().ok());
     let args = TrainArgs { config: Some(path.clone()), preset, ..TrainArgs::default() };
-    let resolved = args.resolve();
+    let resolved = args.request().resolve();
     let _ = std::fs::remove_file(&path);
     let Ok(cfg) = resolved else { return };
     let written = toml::to_string(&cfg).expect("a resolved config serialises");
     let back: ResolvedTrain =
         toml::from_str(&written).unwrap_or_else(|e| panic!("config.toml does not read back: {e}"));
     assert_eq!(toml::to_string(&back).expect("serialises"), written, "config.toml changes on a round trip");
-    if crate::limits::check_run(&cfg).is_err() {
+    if modlearn_run::check_run(&cfg).is_err() {
         return;
     }
     let actions = (cfg.spec.modules() as u64).saturating_mul(cfg.spec.config.turns as u64);
@@ -145,7 +146,7 @@ pub fn config(data: &[u8]) {
     if trainer.check_finite().is_ok() {
         let policy = trainer.policy();
         policy.validate().unwrap_or_else(|e| panic!("a trained policy does not validate: {e}"));
-        let resumed = Trainer::resume(&cfg.spec, &cfg.learn, trainer.checkpoint());
+        let resumed = Trainer::builder(&cfg.spec, &cfg.learn).resume(trainer.checkpoint());
         resumed.unwrap_or_else(|e| panic!("a checkpoint does not resume: {e}"));
     }
 }

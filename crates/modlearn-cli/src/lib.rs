@@ -8,18 +8,14 @@ mod bench;
 mod checkpoint;
 mod course;
 mod eval;
-mod family;
 pub mod fuzz;
-mod limits;
+mod merge;
 mod output;
-mod per_world;
 mod plot;
-mod policy;
 mod policy_cmd;
 mod reproduce;
 mod rules;
 mod run;
-mod setup;
 mod show;
 mod train;
 mod verify;
@@ -36,7 +32,7 @@ struct Cli {
     /// The most memory a command may use: it refuses, before it allocates,
     /// work estimated to need more (e.g. 8G, 512M) [default: the
     /// MODLEARN_MAX_MEMORY environment variable, else the available memory]
-    #[arg(long, global = true, value_name = "SIZE", value_parser = limits::parse_size)]
+    #[arg(long, global = true, value_name = "SIZE", value_parser = modlearn_run::budget::parse_size)]
     max_memory: Option<u64>,
 }
 
@@ -55,7 +51,7 @@ enum Command {
     /// Render an episode (of any controller, or a trace file) as SVG, GIF or an HTML viewer.
     Show(show::ShowArgs),
     /// Merge the output folders of a sharded `train --shard I/N` into one.
-    Merge(train::MergeArgs),
+    Merge(merge::MergeArgs),
     /// Evaluate a learned policy over fresh episodes.
     Eval(eval::EvalArgs),
     /// Print the deterministic rules (argmax θ) of a learned policy as 3×3 pictures or a rule file.
@@ -71,9 +67,9 @@ enum Command {
 /// Runs the command line: parses the arguments, runs the command, and exits
 /// with status 1 and one `error:` line if it fails.
 pub fn main() {
-    limits::ignore_file_size_signal();
+    ignore_file_size_signal();
     let cli = Cli::parse();
-    limits::set_max_memory(cli.max_memory);
+    modlearn_run::set_front_end(modlearn_run::FrontEnd::Cli { max_memory: cli.max_memory });
     let result = match cli.command {
         Command::Ablate(args) => ablate::main(args),
         Command::Reproduce(args) => reproduce::main(args),
@@ -81,7 +77,7 @@ pub fn main() {
         Command::Bench(args) => bench::main(args),
         Command::Train(args) => train::main(*args),
         Command::Eval(args) => eval::main(args),
-        Command::Merge(args) => train::merge(args),
+        Command::Merge(args) => merge::merge(args),
         Command::Show(args) => show::main(args),
         Command::Rules(args) => rules::main(args),
         Command::Verify(args) => verify::main(args),
@@ -91,5 +87,17 @@ pub fn main() {
     if let Err(e) = result {
         eprintln!("error: {e:#}");
         std::process::exit(1);
+    }
+}
+
+/// Makes a write past the file-size limit (`ulimit -f`) fail with an error
+/// (EFBIG) instead of killing the process with SIGXFSZ, so that the command
+/// says which file it could not write and the previous files stay.
+fn ignore_file_size_signal() {
+    #[cfg(unix)]
+    // SAFETY: setting a signal's disposition to SIG_IGN at start-up, before
+    // any thread exists, has no other effect.
+    unsafe {
+        libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
     }
 }

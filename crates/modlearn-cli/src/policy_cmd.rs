@@ -1,10 +1,10 @@
 //! `modlearn policy`: operations on policy files (`convert`).
 
 use crate::output::write_atomic;
-use crate::policy::load_policy;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use modlearn_learn::convert_policy;
+use modlearn_run::load_policy;
 use modlearn_sim::ObservationMode;
 use std::path::PathBuf;
 

@@ -1,11 +1,11 @@
 //! `modlearn rules`: the deterministic rules of a learned table, as 3×3 pictures.
 
-use crate::policy::load_policy;
 use anyhow::Context;
 use anyhow::Result;
 use clap::Args;
 use modlearn_gaits::{Gait, Rule, RuleSet, exact_pattern};
 use modlearn_learn::{BoltzmannTable, Mask, PolicyFile, extract_rules};
+use modlearn_run::load_policy;
 use modlearn_sim::{Action, Observation, observation_picture};
 use std::path::PathBuf;
 

@@ -1,13 +1,12 @@
 //! `modlearn run`: episodes of a controller, and their reward.
 
-use crate::limits;
-use crate::output::{mean_std, write_atomic};
-use crate::policy::{CONTROLLERS, controller, rules_world_defaults};
-use crate::setup::Resolved;
-use crate::setup::WorldArgs;
-use anyhow::{Context, Result};
+use crate::output::write_atomic;
+use anyhow::Result;
 use clap::Args;
-use modlearn_sim::{TraceWriter, percent_of_t, rng_from_seed};
+use modlearn_run::{
+    RunRecord, WorldOptions, check_items, check_trace, controller, family_json, family_rows, family_text,
+    rules_world_defaults, run_episodes,
+};
 use std::path::PathBuf;
 
 /// Flags of `modlearn run`. With a world family (`--scenario` repeated or a
@@ -16,9 +15,9 @@ use std::path::PathBuf;
 #[derive(Args, Debug)]
 pub struct RunArgs {
     #[command(flatten)]
-    pub world: WorldArgs,
+    pub world: WorldOptions,
     /// Number of episodes K
-    #[arg(long, short = 'k', default_value_t = 1000)]
+    #[arg(long, short = 'k', default_value_t = 1000, allow_negative_numbers = true, value_parser = parse_episodes)]
     pub episodes: usize,
     /// Seed of the run's one random number generator
     #[arg(long, default_value_t = 1)]
@@ -37,91 +36,52 @@ pub struct RunArgs {
     pub json: bool,
 }
 
+/// A number of episodes (negative numbers reach this check, not the flag parser).
+pub fn parse_episodes(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(0) | Err(_) => Err(format!("`{s}` is not a number of episodes (a whole number from 1)")),
+        Ok(k) => Ok(k),
+    }
+}
+
+/// Prints one world's record, as text or JSON.
+pub fn print_record(record: &RunRecord, world: Option<&str>, json: bool) {
+    if json {
+        println!("{}", record.to_json());
+    } else {
+        println!("{}", record.text(world));
+    }
+}
+
 pub fn main(args: RunArgs) -> Result<()> {
-    anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
     let mut world_args = args.world.clone();
     rules_world_defaults(&args.controller, &mut world_args)?;
     if world_args.is_family() {
         anyhow::ensure!(args.trace.is_none(), "--trace writes one episode of one world; it takes no world family");
         let members = world_args.resolve_family()?;
-        limits::check_items("episodes' rewards", args.episodes as u64, 8)?;
-        let rows = crate::per_world::evaluate(&members, args.episodes, args.seed, |w| controller(&args.controller, w))?;
-        crate::per_world::print(
-            &rows,
-            &members[0].resolved.config,
-            &args.controller,
-            args.seed,
-            args.episodes,
-            args.json,
-        );
+        check_items("episodes' rewards", args.episodes as u64, 8)?;
+        let rows = family_rows(&members, args.episodes, args.seed, |w| controller(&args.controller, w))?;
+        let config = &members[0].resolved.config;
+        if args.json {
+            println!("{}", family_json(&rows, config, &args.controller, args.seed, args.episodes));
+        } else {
+            print!("{}", family_text(&rows, config, &args.controller, args.seed, args.episodes));
+        }
         return Ok(());
     }
     let resolved = world_args.resolve()?;
     let mut world = resolved.world()?;
-    limits::check_items("episodes' rewards", args.episodes as u64, 8)?;
+    check_items("episodes' rewards", args.episodes as u64, 8)?;
     if args.trace.is_some() {
-        limits::check_trace(&world)?;
+        check_trace(&world)?;
     }
     let mut ctrl = controller(&args.controller, &world)?;
-    let _ = CONTROLLERS;
-    let mut rng = rng_from_seed(args.seed);
-    let mut rewards = Vec::with_capacity(args.episodes);
-    let started = std::time::Instant::now();
-    if let Some(path) = &args.trace {
-        let mut tw = TraceWriter::new(Vec::new());
-        rewards.push(world.run_episode(&mut ctrl, &mut rng, &mut tw).reward);
-        let bytes = tw.finish().context("writing the trace")?;
-        write_atomic(path, &bytes)?;
+    let run = run_episodes(&mut world, ctrl.as_mut(), args.episodes, args.seed, args.trace.is_some(), None)?;
+    if let (Some(path), Some(bytes)) = (&args.trace, &run.trace) {
+        write_atomic(path, bytes)?;
     }
-    while rewards.len() < args.episodes {
-        rewards.push(world.run_episode(&mut ctrl, &mut rng, &mut ()).reward);
-    }
-    let wall = started.elapsed().as_secs_f64();
-    report(&args, &resolved, world.len(), &rewards, wall);
+    let record =
+        RunRecord::new(&resolved.config, world.len(), &args.controller, args.seed, &run.rewards, run.wall_seconds);
+    print_record(&record, world_args.scenario.first().map(|p| p.to_str().unwrap_or("the scenario")), args.json);
     Ok(())
-}
-
-/// Prints the reward of a set of episodes, as text or JSON.
-pub fn report(args: &RunArgs, resolved: &Resolved, modules: usize, rewards: &[f64], wall: f64) {
-    let (mean, std) = mean_std(rewards);
-    // One episode has no spread: `null` in JSON, said in words in text.
-    let std = std.is_finite().then_some(std);
-    let turns = resolved.config.turns;
-    if args.json {
-        let v = serde_json::json!({
-            "episodes": args.episodes,
-            "modules": modules,
-            "turns": turns,
-            "motion": resolved.config.motion.name(),
-            "observation": resolved.config.observation.name(),
-            "timing": resolved.config.timing.name(),
-            "controller": args.controller,
-            "seed": args.seed,
-            "mean_reward": mean,
-            "std_reward": std,
-            "percent_of_t": percent_of_t(mean, turns),
-            "std_percent_of_t": std.map(|s| percent_of_t(s, turns)),
-            "wall_seconds": wall,
-        });
-        println!("{v}");
-    } else {
-        let reward = match std {
-            Some(std) => format!(
-                "reward {mean:.3} ± {std:.3} ({:.1}% ± {:.1}% of T)",
-                percent_of_t(mean, turns),
-                percent_of_t(std, turns)
-            ),
-            None => format!("reward {mean:.3} ({:.1}% of T; one episode, so no spread)", percent_of_t(mean, turns)),
-        };
-        println!(
-            "{} episode{} of `{}`, {} modules, T = {}, {} motion, {} timing: {reward}",
-            args.episodes,
-            if args.episodes == 1 { "" } else { "s" },
-            args.controller,
-            modules,
-            turns,
-            resolved.config.motion,
-            resolved.config.timing,
-        );
-    }
 }

@@ -1,10 +1,10 @@
 //! `modlearn show`: an episode as an animated SVG, a GIF or an HTML viewer.
 
 use crate::output::write_atomic;
-use crate::policy::{controller, rules_world_defaults};
-use crate::setup::WorldArgs;
 use anyhow::Result;
 use clap::Args;
+use modlearn_run::WorldOptions;
+use modlearn_run::{controller, rules_world_defaults};
 use modlearn_show::{GifOptions, HtmlOptions, Labels, SvgOptions, Trace, render_gif, render_html, render_svg};
 use modlearn_sim::rng_from_seed;
 use std::path::PathBuf;
@@ -13,7 +13,7 @@ use std::path::PathBuf;
 #[derive(Args, Debug)]
 pub struct ShowArgs {
     #[command(flatten)]
-    pub world: WorldArgs,
+    pub world: WorldOptions,
     /// Show this trace file (SPEC section 11) instead of running an episode
     #[arg(long, value_name = "FILE")]
     pub trace: Option<PathBuf>,
@@ -56,7 +56,7 @@ pub fn main(args: ShowArgs) -> Result<()> {
     };
     let (trace, title) = match &args.trace {
         Some(path) => {
-            let text = crate::limits::read_text(path, "trace")?;
+            let text = modlearn_run::read_text(path, "trace")?;
             let trace = Trace::parse(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
             (trace, path.display().to_string())
         }
@@ -66,7 +66,7 @@ pub fn main(args: ShowArgs) -> Result<()> {
             rules_world_defaults(name, &mut world_args)?;
             let resolved = world_args.resolve()?;
             let mut world = resolved.world()?;
-            crate::limits::check_trace(&world)?;
+            modlearn_run::check_trace(&world)?;
             let mut ctrl = controller(name, &world)?;
             let trace = Trace::record(&mut world, &mut ctrl, &mut rng_from_seed(args.seed));
             if let Some(path) = &args.save_trace {

@@ -2,11 +2,11 @@
 //! (SPEC section 12, `modlearn-verify`).
 
 use crate::output::write_atomic;
-use crate::policy::{load_policy, load_rules, rules_world_defaults};
-use crate::setup::WorldArgs;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use modlearn_run::WorldOptions;
+use modlearn_run::{load_policy, load_rules, rules_world_defaults};
 use modlearn_sim::{DecisionTiming, World};
 use modlearn_verify::{Analysis, Deterministic, Options, Problem, verify};
 use std::io::IsTerminal;
@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 #[derive(Args, Debug)]
 pub struct VerifyArgs {
     #[command(flatten)]
-    pub world: WorldArgs,
+    pub world: WorldOptions,
     /// The deterministic controller: hand-fast, hand-shape, rules:FILE (a rule
     /// file, docs/rules.md), policy:FILE or greedy:FILE (a learned policy,
     /// taken as its argmax θ; one table per module for DGAPS and Q-learning)
@@ -79,14 +79,14 @@ fn deterministic(name: &str, world: &World) -> Result<Deterministic> {
 /// `--timing` says otherwise: the analysis models sequential turns only, and
 /// analysing it silently under other timing would prove nothing about the
 /// run it came from.
-fn policy_world_defaults(controller: &str, world_args: &mut WorldArgs) -> Result<Option<String>> {
+fn policy_world_defaults(controller: &str, world_args: &mut WorldOptions) -> Result<Option<String>> {
     let Some(path) = controller.strip_prefix("policy:").or_else(|| controller.strip_prefix("greedy:")) else {
         return Ok(None);
     };
     let policy = load_policy(Path::new(path))?;
     world_args.observation = world_args.observation.or(Some(policy.observation));
     if world_args.scenario.is_empty() {
-        world_args.modules.get_or_insert_with(|| crate::setup::Sizes::one(policy.modules));
+        world_args.modules.get_or_insert_with(|| modlearn_run::Sizes::one(policy.modules));
     }
     let Some(t) = policy.trained_in else {
         return Ok(Some(format!("{path} does not say the world it was trained in (an older file): the flags' world")));
@@ -174,7 +174,7 @@ pub fn main(args: VerifyArgs) -> Result<()> {
 
 fn json(
     args: &VerifyArgs,
-    resolved: &crate::setup::Resolved,
+    resolved: &modlearn_run::ResolvedWorld,
     a: &Analysis,
     policy_world: Option<&str>,
     wall: f64,
@@ -226,7 +226,7 @@ fn json(
 
 fn text(
     args: &VerifyArgs,
-    resolved: &crate::setup::Resolved,
+    resolved: &modlearn_run::ResolvedWorld,
     a: &Analysis,
     policy_world: Option<&str>,
     wall: f64,

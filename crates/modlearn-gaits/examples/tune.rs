@@ -10,7 +10,7 @@ use modlearn_gaits::*;
 use modlearn_sim::*;
 use std::collections::HashSet;
 
-struct Visits(HashSet<u16>);
+struct Visits(HashSet<u32>);
 impl Observer for Visits {
     fn action(&mut self, _w: &World, e: &ActionEvent) {
         self.0.insert(e.observation.0);
@@ -50,7 +50,7 @@ fn main() {
                 w.run_episode(&mut t, &mut rng, &mut visits);
             }
         }
-        let mut obs_list: Vec<u16> = visits.0.into_iter().collect();
+        let mut obs_list: Vec<u32> = visits.0.into_iter().collect();
         obs_list.sort();
         let mut improved = false;
         for &o in &obs_list {

@@ -1,162 +1,57 @@
-//! What to learn on and how: [`WorldSpec`] and [`LearnConfig`], both plain
-//! serde structs validated once into clear [`LearnError`]s.
+//! How to learn: [`LearnConfig`], a plain serde struct validated once into
+//! clear [`LearnError`]s. Each option is declared once, with its doc comment
+//! and default, by [`option_struct!`]: the same lines are the TOML keys of
+//! `[learn]`, the flags of `modlearn train` and the keyword arguments of
+//! `modlearn.train` (see `LearnConfig::options`).
 
-use modlearn_sim::{Pos, World, WorldConfig, default_shape};
 use serde::{Deserialize, Serialize};
 
 use crate::convergence::ConvergenceParams;
-use crate::counts::Credit;
 use crate::error::LearnError;
-use crate::family::BaselineScope;
-use crate::gaps::{Comm, GapsOptions, Normalize};
-use crate::obs_baseline::BaselinePer;
-use crate::policy::Mask;
-use crate::qlearn::QParams;
-use crate::stages::{LastStage, StageEnd, StageRestart};
-use crate::warm_start::{DEFAULT_INIT_STRENGTH, Init};
+use crate::gaps::{Comm, GapsOptions};
+use crate::option_table::{OptionKind, OptionValue, option_struct};
+pub use crate::options::{
+    Algo, BaselinePer, BaselineScope, Credit, Exploration, Init, LastStage, Mask, Normalize, Preset, StageEnd,
+    StageRestart,
+};
 
-/// The start shape of a [`WorldSpec`].
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ShapeSpec {
-    /// The SPEC default shape of `modules` modules, bottom-left cell at `origin`.
-    Default {
-        /// `N`.
-        modules: usize,
-        /// The bottom-left cell.
-        origin: Pos,
-    },
-    /// Explicit cells (from a scenario map).
-    Cells(Vec<Pos>),
-}
+/// The default GAPS learning rate for `N = 9, T = 50` at `τ = 1`, chosen by
+/// the sweep recorded in `docs/learning-defaults.md`.
+pub const DEFAULT_ALPHA: f64 = 0.02;
+/// Default episode budget of one IGAPS stage.
+pub const DEFAULT_STAGE_BUDGET: u64 = 10_000;
+/// The default `init_strength`: at `τ = 1` a rule's action then has
+/// probability `e⁴ / (e⁴ + 8) ≈ 0.87` (`docs/learning.md` says how it was chosen).
+pub const DEFAULT_INIT_STRENGTH: f64 = 4.0;
 
-/// A world to learn in: settings, obstacles and start shape.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct WorldSpec {
-    /// The world's settings.
-    pub config: WorldConfig,
-    /// Obstacle cells.
-    pub obstacles: Vec<Pos>,
-    /// The robot's start shape.
-    pub shape: ShapeSpec,
-}
-
-impl WorldSpec {
-    /// The SPEC default world of `modules` modules, no obstacles, at the origin.
-    pub fn default_with(config: WorldConfig, modules: usize) -> WorldSpec {
-        WorldSpec { config, obstacles: Vec::new(), shape: ShapeSpec::Default { modules, origin: Pos::new(0, 0) } }
-    }
-
-    /// The robot's size `N`.
-    pub fn modules(&self) -> usize {
-        match &self.shape {
-            ShapeSpec::Default { modules, .. } => *modules,
-            ShapeSpec::Cells(cells) => cells.len(),
-        }
-    }
-
-    /// The start cells of a robot of `modules` modules (default: `N`).
-    ///
-    /// IGAPS stages need robots of other sizes: for a default shape they are
-    /// the default shape of that size at the same origin; for explicit cells,
-    /// a size equal to the cells' count gives the cells themselves and any
-    /// other size the default shape of that size whose bottom-left cell is
-    /// the bottom-left corner of the cells' bounding box (the world check then
-    /// rejects it if it overlaps an obstacle).
-    pub fn cells(&self, modules: Option<usize>) -> Vec<Pos> {
-        match &self.shape {
-            ShapeSpec::Default { modules: n, origin } => default_shape(modules.unwrap_or(*n), *origin),
-            ShapeSpec::Cells(cells) => match modules {
-                Some(n) if n != cells.len() => {
-                    let x = cells.iter().map(|p| p.x).min().unwrap_or(0);
-                    let y = cells.iter().map(|p| p.y).min().unwrap_or(0);
-                    default_shape(n, Pos::new(x, y))
-                }
-                _ => cells.clone(),
-            },
-        }
-    }
-
-    /// Builds the world, optionally with another robot size (see [`WorldSpec::cells`]).
-    pub fn build(&self, modules_override: Option<usize>) -> Result<World, LearnError> {
-        Ok(World::new(self.config, &self.obstacles, &self.cells(modules_override))?)
+option_struct! {
+    /// The parameters of distributed Q-learning.
+    #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+    #[serde(default, deny_unknown_fields)]
+    pub struct QParams {
+        /// Q-learning: learning rate, in (0, 1].
+        alpha: f64 = 0.1, [flag "q-alpha"];
+        /// Q-learning: discount γ, in [0, 1].
+        gamma: f64 = 0.9, [flag "gamma"];
+        /// Q-learning: exploration rate ε of ε-greedy, in [0, 1].
+        epsilon: f64 = 0.1, [flag "epsilon"];
+        /// Q-learning: exploration rule, `epsilon-greedy` or `boltzmann` (over
+        /// Q/τ at `--tau`).
+        exploration: Exploration = Exploration::EpsilonGreedy, [flag "exploration"];
     }
 }
 
-/// The learning algorithm.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Algo {
-    /// Centralised GAPS (one shared table, global reward).
-    #[default]
-    Gaps,
-    /// Distributed GAPS (one table per module, local rewards).
-    Dgaps,
-    /// Incremental GAPS over a size schedule.
-    Igaps,
-    /// Distributed Q-learning.
-    #[serde(rename = "qlearn", alias = "q-learning")]
-    QLearning,
-}
-
-impl Algo {
-    /// Every algorithm.
-    pub const ALL: [Algo; 4] = [Algo::Gaps, Algo::Dgaps, Algo::Igaps, Algo::QLearning];
-
-    /// The config / command-line name (`gaps`, `dgaps`, `igaps`, `qlearn`).
-    pub const fn name(self) -> &'static str {
-        match self {
-            Algo::Gaps => "gaps",
-            Algo::Dgaps => "dgaps",
-            Algo::Igaps => "igaps",
-            Algo::QLearning => "qlearn",
-        }
-    }
-
-    /// Whether the algorithm keeps one table per module.
-    pub const fn per_module(self) -> bool {
-        matches!(self, Algo::Dgaps | Algo::QLearning)
-    }
-}
-
-impl std::fmt::Display for Algo {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for Algo {
-    type Err = LearnError;
-    fn from_str(s: &str) -> Result<Algo, LearnError> {
-        match s {
-            "gaps" => Ok(Algo::Gaps),
-            "dgaps" => Ok(Algo::Dgaps),
-            "igaps" => Ok(Algo::Igaps),
-            "qlearn" | "q-learning" => Ok(Algo::QLearning),
-            _ => Err(LearnError::UnknownName {
-                what: "algorithm",
-                value: s.to_string(),
-                expected: "gaps, dgaps, igaps, qlearn",
-            }),
-        }
-    }
-}
-
-/// The convergence settings of a config; `epsilon = None` means 2% of `T`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct ConvergenceConfig {
-    /// Block length `W` (default 100).
-    pub block: usize,
-    /// Blocks in a plateau, `K` (default 10).
-    pub plateau_blocks: usize,
-    /// Absolute tolerance `ε`; `None` = 2% of `T`.
-    pub epsilon: Option<f64>,
-}
-
-impl Default for ConvergenceConfig {
-    fn default() -> ConvergenceConfig {
-        ConvergenceConfig { block: 100, plateau_blocks: 10, epsilon: None }
+option_struct! {
+    /// The convergence settings of a config (SPEC section 9).
+    #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+    #[serde(default, deny_unknown_fields)]
+    pub struct ConvergenceConfig {
+        /// Convergence: block length `W` in episodes.
+        block: usize = 100, [flag "block"];
+        /// Convergence: blocks in a plateau, `K`.
+        plateau_blocks: usize = 10, [toml];
+        /// Convergence: the tolerance `ε` [default: 2% of T].
+        epsilon: Option<f64> = None, [toml];
     }
 }
 
@@ -171,9 +66,108 @@ impl ConvergenceConfig {
     }
 }
 
-/// The default GAPS learning rate for `N = 9, T = 50` at `τ = 1`, chosen by
-/// the sweep recorded in `docs/learning-defaults.md`.
-pub const DEFAULT_ALPHA: f64 = 0.02;
+impl OptionValue for Option<f64> {
+    const KIND: OptionKind = OptionKind::Float;
+    fn parse_text(text: &str) -> Result<Option<f64>, String> {
+        f64::parse_text(text).map(Some)
+    }
+    fn to_text(&self) -> String {
+        self.map_or_else(|| "none".into(), |x| x.to_string())
+    }
+}
+
+option_struct! {
+    /// How to learn. `Default` is the paper's algorithm: GAPS, no mask,
+    /// constant `α` and `τ`.
+    #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+    #[serde(default, deny_unknown_fields)]
+    pub struct LearnConfig {
+        /// Learning algorithm: `gaps` (centralised), `dgaps` (distributed),
+        /// `igaps` (incremental GAPS over `--schedule`), `qlearn` (distributed
+        /// Q-learning).
+        algo: Algo = Algo::Gaps, [flag "algo"];
+        /// GAPS / DGAPS / IGAPS learning rate α > 0 [default: 0.02, chosen by
+        /// the sweep in docs/learning-defaults.md].
+        alpha: f64 = DEFAULT_ALPHA, [flag "alpha"];
+        /// Boltzmann temperature τ > 0 (also Q-learning's, with Boltzmann exploration).
+        tau: f64 = 1.0, [flag "tau"];
+        /// Action masking: `none` (the paper's) or `illegal` (the softmax over
+        /// the moves possible at that moment).
+        mask: Mask = Mask::None, [flag "mask"];
+        /// IGAPS: robot sizes, strictly increasing, ending at `--modules`
+        /// [default: 2,3,...,N].
+        schedule: Option<Vec<usize>> = None, [flag "schedule"];
+        /// IGAPS: episode budget of each stage.
+        stage_budget: u64 = DEFAULT_STAGE_BUDGET, [flag "stage-budget"];
+        /// IGAPS: no stage ends before this many episodes (0 = the paper's rule).
+        stage_min_episodes: u64 = 0, [flag "stage-min-episodes"];
+        /// IGAPS: which plateau ends a stage: `plateau` (the first, the
+        /// paper's) or `learned` (the first above the stage's first block by
+        /// more than ε).
+        stage_end: StageEnd = StageEnd::Plateau, [flag "stage-end"];
+        /// IGAPS: what a new stage resets: `none` or `schedules` (the
+        /// learner's clock and baseline: τ and α schedules start again).
+        stage_restart: StageRestart = StageRestart::None, [flag "stage-restart"];
+        /// IGAPS: the last stage, once converged: `stop` (the run ends) or
+        /// `run-on` (it learns on until `--episodes`).
+        last_stage: LastStage = LastStage::Stop, [flag "last-stage"];
+        /// IGAPS: each new stage starts from the last θ times this factor in
+        /// (0, 1] (1 = the paper's; less softens the policy, so that the
+        /// larger robot explores again instead of keeping a small robot's habits).
+        stage_soften: f64 = 1.0, [flag "stage-soften"];
+        /// Q-learning parameters.
+        q: QParams = QParams::default(), [nested];
+        /// The convergence measure's parameters.
+        convergence: ConvergenceConfig = ConvergenceConfig::default(), [nested];
+        /// Reward baseline rate β: GAPS-family updates use R − b, b the
+        /// running mean of past rewards (per module for DGAPS; 0 = off, the paper's).
+        baseline: f64 = 0.0, [flag "baseline"];
+        /// Step-size schedule α_t = α / (1 + t/T0), T0 in episodes (0 = constant α).
+        alpha_decay: u64 = 0, [flag "alpha-decay"];
+        /// Temperature schedule: start at this τ and reach `--tau` after
+        /// `--tau-episodes`, linearly in 1/τ (0 = constant τ).
+        tau_start: f64 = 0.0, [flag "tau-start"];
+        /// Length of the temperature schedule, in episodes.
+        tau_episodes: u64 = 0, [flag "tau-episodes"];
+        /// Step normalisation by visits: `none` (the paper's), `episode`
+        /// (×450/(N·T)) or `row` (each row's step ÷ its visits).
+        normalize: Normalize = Normalize::None, [flag "normalize"];
+        /// DGAPS: rounds of neighbour gossip of the local rewards before each
+        /// update (0 = off).
+        share_reward: u32 = 0, [flag "share-reward"];
+        /// DGAPS: neighbour parameter mixing μ in [0, 1] after each update (0 = off).
+        share_params: f64 = 0.0, [flag "share-params"];
+        /// Which reward each visit is credited with: `episode` (the paper's:
+        /// the episode's reward) or `to-go` (the progress made after the
+        /// visit, less the baseline's share still to come).
+        credit: Credit = Credit::Episode, [flag "credit"];
+        /// Late sharpening: from `--tau-end-start` on, the temperature goes to
+        /// this τ over `--tau-end-episodes` (linearly in 1/τ), α following it
+        /// so that the step in θ/τ keeps its size (0 = off).
+        tau_end: f64 = 0.0, [flag "tau-end"];
+        /// The episode at which late sharpening starts.
+        tau_end_start: u64 = 0, [flag "tau-end-start"];
+        /// The length of the late sharpening, in episodes.
+        tau_end_episodes: u64 = 0, [flag "tau-end-episodes"];
+        /// Where θ starts: `zero` (the paper's), `hand-fast` or `hand-shape`
+        /// (those rules at `--init-strength`), or `policy:FILE` (a saved
+        /// policy's tables; a one-table policy starts every module of dgaps
+        /// and qlearn).
+        init: Init = Init::Zero, [flag "init"];
+        /// The strength s of a rule start: θ[o][rule(o)] = s, every other entry 0.
+        init_strength: f64 = DEFAULT_INIT_STRENGTH, [flag "init-strength"];
+        /// On a world family: the reward baseline over the run's episodes
+        /// (`run`) or one per world (`world`; `--preset best`).
+        baseline_scope: BaselineScope = BaselineScope::Run, [flag "baseline-scope"];
+        /// What the reward baseline is kept per: `run` (one b per learner),
+        /// `observation` (each observation o its own b_o, learned at rate β
+        /// from the returns credited to o's visits) or `observation-offset`
+        /// (the run's b plus a learned offset c_o per observation); both need
+        /// `--baseline` > 0, which `--preset best` sets. On a world family the
+        /// per-observation baselines are shared by all worlds.
+        baseline_per: BaselinePer = BaselinePer::Run, [flag "baseline-per"];
+    }
+}
 
 /// `α` of the `best` preset (GAPS, IGAPS).
 pub const BEST_ALPHA: f64 = 0.02;
@@ -204,155 +198,6 @@ pub const BEST_SHARE_REWARD: u32 = 10;
 pub const BEST_SHARE_PARAMS: f64 = 1.0;
 /// The run length `--preset best`'s episode-counted schedules were tuned for.
 pub const BEST_EPISODES: u64 = 20_000;
-
-/// Default episode budget of one IGAPS stage.
-pub const DEFAULT_STAGE_BUDGET: u64 = 10_000;
-
-/// How to learn. `Default` is the paper's algorithm: GAPS, no mask, constant
-/// `α` and `τ`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct LearnConfig {
-    /// The algorithm.
-    pub algo: Algo,
-    /// GAPS / DGAPS / IGAPS learning rate `α > 0`.
-    pub alpha: f64,
-    /// Boltzmann temperature `τ > 0` (also Q-learning's, with Boltzmann exploration).
-    pub tau: f64,
-    /// Action masking.
-    pub mask: Mask,
-    /// IGAPS size schedule, strictly increasing and ending at `N`; `None` = `2, 3, …, N`.
-    pub schedule: Option<Vec<usize>>,
-    /// Episode budget of each IGAPS stage.
-    pub stage_budget: u64,
-    /// IGAPS: no stage ends before this many episodes (0 = the paper's rule).
-    pub stage_min_episodes: u64,
-    /// IGAPS: which plateau ends a stage.
-    pub stage_end: StageEnd,
-    /// IGAPS: what a new stage resets in the learner.
-    pub stage_restart: StageRestart,
-    /// IGAPS: what the last stage does once converged.
-    pub last_stage: LastStage,
-    /// IGAPS: each new stage starts from the previous stage's `θ` times
-    /// this factor (1 = the paper's; below 1 softens the policy, so that the
-    /// larger robot explores again instead of keeping a small robot's habits).
-    pub stage_soften: f64,
-    /// Q-learning parameters.
-    pub q: QParams,
-    /// The convergence measure's parameters.
-    pub convergence: ConvergenceConfig,
-    /// Reward baseline rate `β` (0 = off, the paper's): GAPS-family updates
-    /// use `R − b`, `b` the running mean of past rewards (per module for DGAPS).
-    pub baseline: f64,
-    /// Step-size schedule `t0` in episodes (0 = off, constant `α`):
-    /// `α_t = α / (1 + t / t0)`.
-    pub alpha_decay: u64,
-    /// Temperature schedule start `τ_0` (0 = off, constant `τ`): the
-    /// temperature goes from `tau_start` to `tau` over `tau_episodes`, linearly in `1/τ`.
-    pub tau_start: f64,
-    /// Length of the temperature schedule, in episodes.
-    pub tau_episodes: u64,
-    /// Step normalisation by the episode's visits (`none` = the paper's).
-    pub normalize: Normalize,
-    /// DGAPS: rounds of neighbour gossip of the local rewards before the update (0 = off).
-    pub share_reward: u32,
-    /// DGAPS: neighbour parameter mixing `μ ∈ [0, 1]` after the update (0 = off).
-    pub share_params: f64,
-    /// Which reward each visit is credited with (`episode` = the paper's).
-    pub credit: Credit,
-    /// Late sharpening to this temperature (0 = off; see [`GapsOptions::tau_end`]).
-    pub tau_end: f64,
-    /// The episode at which late sharpening starts.
-    pub tau_end_start: u64,
-    /// The length of the late sharpening, in episodes.
-    pub tau_end_episodes: u64,
-    /// Where `θ` starts (SPEC section 8, warm start; `zero` = the paper's).
-    pub init: Init,
-    /// The strength `s` of a rule-table start (`init = hand-fast | hand-shape`).
-    pub init_strength: f64,
-    /// On a world family: one reward baseline for the run, or one per world
-    /// (no effect on one world, or without a baseline).
-    pub baseline_scope: BaselineScope,
-    /// One reward baseline per learner (`run`, the default) or one per
-    /// observation of each table (`observation`; needs `baseline > 0`; see
-    /// `docs/learning.md`). On a world family the per-observation baselines
-    /// are shared by all worlds.
-    pub baseline_per: BaselinePer,
-}
-
-/// A named set of ingredients (`modlearn train --preset NAME`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Preset {
-    /// The paper's algorithm: [`LearnConfig::default`].
-    #[default]
-    Paper,
-    /// The ingredients that close the gap to the hand-designed gait
-    /// (`docs/learning.md`).
-    Best,
-}
-
-impl Preset {
-    /// The command-line name.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Preset::Paper => "paper",
-            Preset::Best => "best",
-        }
-    }
-}
-
-impl std::fmt::Display for Preset {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for Preset {
-    type Err = LearnError;
-    fn from_str(s: &str) -> Result<Preset, LearnError> {
-        match s {
-            "paper" => Ok(Preset::Paper),
-            "best" => Ok(Preset::Best),
-            _ => Err(LearnError::UnknownName { what: "preset", value: s.to_string(), expected: "paper, best" }),
-        }
-    }
-}
-
-impl Default for LearnConfig {
-    fn default() -> LearnConfig {
-        LearnConfig {
-            algo: Algo::Gaps,
-            alpha: DEFAULT_ALPHA,
-            tau: 1.0,
-            mask: Mask::None,
-            schedule: None,
-            stage_budget: DEFAULT_STAGE_BUDGET,
-            stage_min_episodes: 0,
-            stage_end: StageEnd::Plateau,
-            stage_restart: StageRestart::None,
-            last_stage: LastStage::Stop,
-            stage_soften: 1.0,
-            q: QParams::default(),
-            convergence: ConvergenceConfig::default(),
-            baseline: 0.0,
-            alpha_decay: 0,
-            tau_start: 0.0,
-            tau_episodes: 0,
-            normalize: Normalize::None,
-            share_reward: 0,
-            share_params: 0.0,
-            credit: Credit::Episode,
-            tau_end: 0.0,
-            tau_end_start: 0,
-            tau_end_episodes: 0,
-            init: Init::Zero,
-            init_strength: DEFAULT_INIT_STRENGTH,
-            baseline_scope: BaselineScope::Run,
-            baseline_per: BaselinePer::Run,
-        }
-    }
-}
 
 fn positive(name: &'static str, value: f64) -> Result<(), LearnError> {
     if value > 0.0 && value.is_finite() {
@@ -470,7 +315,7 @@ impl LearnConfig {
 
     /// Checks every parameter, for a robot of `modules` modules of episodes of `turns` turns.
     pub fn validate(&self, modules: usize, turns: u32) -> Result<(), LearnError> {
-        crate::limits::check_counters(self.algo, modules, turns)?;
+        check_counters(self.algo, modules, turns)?;
         positive("alpha", self.alpha)?;
         positive("tau", self.tau)?;
         in_unit("baseline", self.baseline, false)?;
@@ -534,122 +379,67 @@ impl LearnConfig {
     }
 }
 
-/// Learning settings given explicitly (command-line flags, Python keyword
-/// arguments): each one that is set replaces the config's value. One place,
-/// so that every front end applies them alike.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct LearnOverrides {
-    /// `algo`.
-    pub algo: Option<Algo>,
-    /// `alpha`.
-    pub alpha: Option<f64>,
-    /// `tau`.
-    pub tau: Option<f64>,
-    /// `mask`.
-    pub mask: Option<Mask>,
-    /// `baseline`.
-    pub baseline: Option<f64>,
-    /// `alpha_decay`.
-    pub alpha_decay: Option<u64>,
-    /// `tau_start`.
-    pub tau_start: Option<f64>,
-    /// `tau_episodes`.
-    pub tau_episodes: Option<u64>,
-    /// `normalize`.
-    pub normalize: Option<crate::gaps::Normalize>,
-    /// `share_reward`.
-    pub share_reward: Option<u32>,
-    /// `share_params`.
-    pub share_params: Option<f64>,
-    /// `baseline_scope`.
-    pub baseline_scope: Option<BaselineScope>,
-    /// `baseline_per`.
-    pub baseline_per: Option<BaselinePer>,
-    /// `q.epsilon`.
-    pub epsilon: Option<f64>,
-    /// `q.gamma`.
-    pub gamma: Option<f64>,
-    /// `q.alpha`.
-    pub q_alpha: Option<f64>,
-    /// `q.exploration`.
-    pub exploration: Option<crate::qlearn::Exploration>,
-    /// `schedule`.
-    pub schedule: Option<Vec<usize>>,
-    /// `stage_budget`.
-    pub stage_budget: Option<u64>,
-    /// `stage_min_episodes`.
-    pub stage_min_episodes: Option<u64>,
-    /// `stage_end`.
-    pub stage_end: Option<StageEnd>,
-    /// `stage_restart`.
-    pub stage_restart: Option<StageRestart>,
-    /// `last_stage`.
-    pub last_stage: Option<LastStage>,
-    /// `stage_soften`.
-    pub stage_soften: Option<f64>,
-    /// `convergence.block`.
-    pub block: Option<usize>,
-    /// `credit`.
-    pub credit: Option<Credit>,
-    /// `tau_end`.
-    pub tau_end: Option<f64>,
-    /// `tau_end_start`.
-    pub tau_end_start: Option<u64>,
-    /// `tau_end_episodes`.
-    pub tau_end_episodes: Option<u64>,
-    /// `init`.
-    pub init: Option<Init>,
-    /// `init_strength`.
-    pub init_strength: Option<f64>,
-}
-
-impl LearnOverrides {
-    /// Replaces every value of `config` that is set here.
-    pub fn apply(&self, config: &mut LearnConfig) {
-        fn set<T: Clone>(slot: &mut T, value: &Option<T>) {
-            if let Some(v) = value {
-                *slot = v.clone();
-            }
-        }
-        set(&mut config.algo, &self.algo);
-        set(&mut config.alpha, &self.alpha);
-        set(&mut config.tau, &self.tau);
-        set(&mut config.mask, &self.mask);
-        set(&mut config.baseline, &self.baseline);
-        set(&mut config.alpha_decay, &self.alpha_decay);
-        set(&mut config.tau_start, &self.tau_start);
-        set(&mut config.tau_episodes, &self.tau_episodes);
-        set(&mut config.normalize, &self.normalize);
-        set(&mut config.share_reward, &self.share_reward);
-        set(&mut config.share_params, &self.share_params);
-        set(&mut config.baseline_scope, &self.baseline_scope);
-        set(&mut config.baseline_per, &self.baseline_per);
-        set(&mut config.q.epsilon, &self.epsilon);
-        set(&mut config.q.gamma, &self.gamma);
-        set(&mut config.q.alpha, &self.q_alpha);
-        set(&mut config.q.exploration, &self.exploration);
-        if self.schedule.is_some() {
-            config.schedule = self.schedule.clone();
-        }
-        set(&mut config.stage_budget, &self.stage_budget);
-        set(&mut config.stage_min_episodes, &self.stage_min_episodes);
-        set(&mut config.stage_end, &self.stage_end);
-        set(&mut config.stage_restart, &self.stage_restart);
-        set(&mut config.last_stage, &self.last_stage);
-        set(&mut config.stage_soften, &self.stage_soften);
-        set(&mut config.convergence.block, &self.block);
-        set(&mut config.credit, &self.credit);
-        set(&mut config.tau_end, &self.tau_end);
-        set(&mut config.tau_end_start, &self.tau_end_start);
-        set(&mut config.tau_end_episodes, &self.tau_end_episodes);
-        set(&mut config.init, &self.init);
-        set(&mut config.init_strength, &self.init_strength);
+/// Refuses a robot and episode whose visit counts overflow the learners'
+/// per-episode counters (`u32`): GAPS counts every module's visits in one
+/// table, up to `N · T` for one observation.
+pub fn check_counters(algo: Algo, modules: usize, turns: u32) -> Result<(), LearnError> {
+    let visits = (modules as u64).saturating_mul(turns as u64);
+    if matches!(algo, Algo::Gaps | Algo::Igaps) && visits > u32::MAX as u64 {
+        return Err(LearnError::Limit(format!(
+            "{algo} counts the visits of all {modules} modules over {turns} turns in one table: {visits} visits in one episode is more than its counters hold ({}); use fewer modules or turns",
+            u32::MAX
+        )));
     }
+    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The options table is the struct: one entry per serde field (nested
+    /// tables' fields under their key), each default's text parses back to
+    /// the default, and `set` refuses what does not parse.
+    #[test]
+    fn the_options_table_is_the_struct() {
+        let specs = LearnConfig::options();
+        let mut keys: Vec<String> = specs.iter().map(|s| s.key.clone()).collect();
+        let value = toml::Value::try_from(LearnConfig::default()).unwrap();
+        let mut fields = Vec::new();
+        for (k, v) in value.as_table().unwrap() {
+            match v.as_table() {
+                Some(t) => fields.extend(t.keys().map(|k2| format!("{k}.{k2}"))),
+                None => fields.push(k.clone()),
+            }
+        }
+        // `schedule` and `convergence.epsilon` default to none, which TOML leaves out.
+        fields.extend(["schedule".to_string(), "convergence.epsilon".to_string()]);
+        keys.sort();
+        fields.sort();
+        assert_eq!(keys, fields);
+        for spec in &specs {
+            let mut c = LearnConfig::default();
+            if spec.default != "none" {
+                c.set(&spec.key, &spec.default).unwrap_or_else(|e| panic!("{}: {e}", spec.key));
+                assert_eq!(c, LearnConfig::default(), "{} = {}", spec.key, spec.default);
+            }
+            assert!(!spec.doc.is_empty(), "{} has no doc", spec.key);
+        }
+        let flags: Vec<_> = specs.iter().filter_map(|s| s.flag).collect();
+        let mut unique = flags.clone();
+        unique.sort();
+        unique.dedup();
+        assert_eq!(unique.len(), flags.len(), "two options share a flag");
+        let mut c = LearnConfig::default();
+        c.set("q.epsilon", "0.25").unwrap();
+        c.set("schedule", "2,4,9").unwrap();
+        c.set("mask", "illegal").unwrap();
+        assert_eq!((c.q.epsilon, c.schedule.clone(), c.mask), (0.25, Some(vec![2, 4, 9]), Mask::Illegal));
+        assert!(c.set("alpha", "fast").unwrap_err().to_string().contains("`fast` is not a number"));
+        assert!(c.set("mask", "some").unwrap_err().to_string().contains("unknown mask `some`"));
+        assert!(c.set("alpha_decay", "-3").unwrap_err().to_string().contains("not a whole number"));
+        assert_eq!(c.set("gamma", "1").unwrap_err().problem, "unknown option");
+    }
 
     #[test]
     fn fit_to_scales_the_episode_schedules_and_is_the_identity_at_the_tuned_length() {

@@ -13,50 +13,10 @@
 //!   `R (C − πN) − (CY − π·NY)` with `Y_t = X(t) + b_t` summed per row.
 
 use modlearn_sim::{Action, Decision, NUM_ACTIONS, SimRng};
-use serde::{Deserialize, Serialize};
 
-use crate::error::LearnError;
-use crate::gaps::{Normalize, REFERENCE_VISITS};
 use crate::obs_baseline::ObservationBaselines;
-use crate::policy::{BoltzmannTable, Mask};
-
-/// Which reward each visit of an episode is credited with (option `credit`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Credit {
-    /// The episode's reward, for every visit (the paper's).
-    #[default]
-    Episode,
-    /// The progress made after the visit (reward-to-go).
-    ToGo,
-}
-
-impl Credit {
-    /// The config name (`episode`, `to-go`).
-    pub const fn name(self) -> &'static str {
-        match self {
-            Credit::Episode => "episode",
-            Credit::ToGo => "to-go",
-        }
-    }
-}
-
-impl std::fmt::Display for Credit {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for Credit {
-    type Err = LearnError;
-    fn from_str(s: &str) -> Result<Credit, LearnError> {
-        match s {
-            "episode" => Ok(Credit::Episode),
-            "to-go" => Ok(Credit::ToGo),
-            _ => Err(LearnError::UnknownName { what: "credit", value: s.to_string(), expected: "episode, to-go" }),
-        }
-    }
-}
+use crate::options::{Credit, Mask, Normalize, REFERENCE_VISITS};
+use crate::policy::BoltzmannTable;
 
 /// One episode's experience of one learner: `N[o]`, `C[o][a]` and, with
 /// masking, `Σ_t π_t(a|o)`; with `credit = to-go` also the visits' `Y_t`

@@ -1,6 +1,6 @@
 //! The one error type of this crate.
 
-use modlearn_sim::SetupError;
+use modlearn_sim::{SetupError, UnknownValue};
 
 /// Why a learner, trainer or policy could not be set up. Every bad input is one
 /// of these, never a panic.
@@ -16,6 +16,12 @@ pub enum LearnError {
         /// The accepted names.
         expected: &'static str,
     },
+    /// A name (motion model, mask, credit, ...) that is not one of the accepted ones.
+    #[error(transparent)]
+    Unknown(#[from] UnknownValue),
+    /// An option set from text (a flag, a keyword argument) whose key or value is wrong.
+    #[error(transparent)]
+    Option(#[from] crate::option_table::OptionError),
     /// A numeric parameter outside its range.
     #[error("invalid {name} = {value}: {expected}")]
     BadParameter {
@@ -46,7 +52,7 @@ pub enum LearnError {
     #[error("invalid world family: {0}")]
     BadFamily(String),
     /// A run that needs more memory than the front end allows (see [`crate::limits`]).
-    #[error("this needs {detail}, more than the limit of {} ({limit_source})", crate::limits::format_bytes(*limit))]
+    #[error("this needs {detail}, more than the limit of {} ({limit_source})", crate::bytes::format_bytes(*limit))]
     OverBudget {
         /// The estimate, in bytes.
         needed: u64,

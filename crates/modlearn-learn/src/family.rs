@@ -15,53 +15,10 @@
 use modlearn_sim::{ObservationMode, Scenario, SimRng, World, WorldConfig, below};
 use serde::{Deserialize, Serialize};
 
-use crate::config::WorldSpec;
+use crate::baseline::Baseline;
 use crate::error::LearnError;
-use crate::gaps::{Baseline, LearnerState};
-
-/// Which past rewards a GAPS-family reward baseline averages on a world family
-/// (option `baseline_scope`; it changes nothing on one world).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum BaselineScope {
-    /// One baseline over every episode of the run, whatever its world.
-    #[default]
-    Run,
-    /// One baseline per world of the family, from that world's episodes only:
-    /// an episode is then judged against the usual reward of its own world, not
-    /// against the mix of easy and hard worlds (part of `--preset best`). A
-    /// world is drawn once in `K` episodes (`K` worlds), so its baseline's rate
-    /// is `min(1, K·β)`: it forgets as fast, in episodes of the run, as one
-    /// baseline for the run would.
-    World,
-}
-
-impl BaselineScope {
-    /// The config name.
-    pub const fn name(self) -> &'static str {
-        match self {
-            BaselineScope::Run => "run",
-            BaselineScope::World => "world",
-        }
-    }
-}
-
-impl std::fmt::Display for BaselineScope {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for BaselineScope {
-    type Err = LearnError;
-    fn from_str(s: &str) -> Result<BaselineScope, LearnError> {
-        match s {
-            "run" => Ok(BaselineScope::Run),
-            "world" => Ok(BaselineScope::World),
-            _ => Err(LearnError::UnknownName { what: "baseline scope", value: s.to_string(), expected: "run, world" }),
-        }
-    }
-}
+use crate::gaps::LearnerState;
+use crate::world_spec::WorldSpec;
 
 /// The most worlds a family may list.
 pub const MAX_FAMILY: usize = 4096;
@@ -240,7 +197,7 @@ pub fn parse_sizes(s: &str) -> Result<Vec<usize>, String> {
         t.split(',').map(number).collect::<Result<_, _>>()?
     };
     if sizes.contains(&0) {
-        return Err(format!("`{s}`: a robot needs at least 1 module"));
+        return Err(format!("`{s}`: the number of modules must be at least 1"));
     }
     if sizes.len() > MAX_FAMILY {
         return Err(format!("`{s}` holds {} sizes; a family holds at most {MAX_FAMILY} worlds", sizes.len()));

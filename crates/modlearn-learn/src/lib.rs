@@ -30,7 +30,7 @@
 //! assert_eq!(trainer.episodes_done(), 200);
 //!
 //! // Checkpoint, resume, and continue exactly as if never stopped.
-//! let mut resumed = Trainer::resume(&spec, &LearnConfig::default(), trainer.checkpoint())?;
+//! let mut resumed = Trainer::builder(&spec, &LearnConfig::default()).resume(trainer.checkpoint())?;
 //! trainer.run(50, |_| {});
 //! resumed.run(50, |_| {});
 //! assert_eq!(trainer.rewards(), resumed.rewards());
@@ -49,6 +49,8 @@
 // Loops over the nine action indices read best as index loops over parallel arrays.
 #![allow(clippy::needless_range_loop)]
 
+mod baseline;
+mod bytes;
 mod config;
 mod convergence;
 mod convert;
@@ -58,40 +60,46 @@ mod family;
 mod gaps;
 pub mod limits;
 mod obs_baseline;
+mod option_table;
+mod options;
 mod policy;
 mod policy_file;
 mod qlearn;
 mod rules;
-mod stages;
 pub mod stats;
 mod summary;
 mod trainer;
 mod warm_start;
+mod world_spec;
 
+pub use baseline::Baseline;
 pub use config::{
-    Algo, BEST_ALPHA, BEST_ALPHA_DECAY, BEST_BASELINE, BEST_DGAPS_ALPHA, BEST_EPISODES, BEST_IGAPS_BASELINE,
+    BEST_ALPHA, BEST_ALPHA_DECAY, BEST_BASELINE, BEST_DGAPS_ALPHA, BEST_EPISODES, BEST_IGAPS_BASELINE,
     BEST_SHARE_PARAMS, BEST_SHARE_REWARD, BEST_STAGE_SOFTEN, BEST_TAU_END, BEST_TAU_END_EPISODES, BEST_TAU_END_START,
-    BEST_TAU_EPISODES, BEST_TAU_START, ConvergenceConfig, DEFAULT_ALPHA, DEFAULT_STAGE_BUDGET, LearnConfig,
-    LearnOverrides, Preset, ShapeSpec, WorldSpec,
+    BEST_TAU_EPISODES, BEST_TAU_START, ConvergenceConfig, DEFAULT_ALPHA, DEFAULT_INIT_STRENGTH, DEFAULT_STAGE_BUDGET,
+    LearnConfig, QParams, check_counters,
 };
 pub use convergence::{
     Convergence, ConvergenceParams, ConvergenceReport, block_means, convergence, is_plateau, plateau_at_end,
 };
 pub use convert::{binary_of_ternary, convert_policy};
-pub use counts::Credit;
 pub use error::LearnError;
-pub use family::{
-    BaselineScope, FamilyCheckpoint, FamilyWorld, MAX_FAMILY, WorldFamily, family_observation, parse_sizes,
+pub use family::{FamilyCheckpoint, FamilyWorld, MAX_FAMILY, WorldFamily, family_observation, parse_sizes};
+pub use gaps::{Comm, Dgaps, DgapsReward, Gaps, GapsOptions, LearnerState};
+pub use option_table::{OptionError, OptionKind, OptionSpec, OptionValue};
+pub use options::{
+    Algo, BaselinePer, BaselineScope, Credit, Exploration, Init, LastStage, Mask, Normalize, Preset, REFERENCE_VISITS,
+    StageEnd, StageRestart,
 };
-pub use gaps::{Baseline, Comm, Dgaps, DgapsReward, Gaps, GapsOptions, LearnerState, Normalize, REFERENCE_VISITS};
-pub use obs_baseline::BaselinePer;
-pub use policy::{BoltzmannTable, Mask, softmax};
+pub use policy::{BoltzmannTable, softmax};
 pub use policy_file::{
     EvalMode, POLICY_FORMAT, POLICY_VERSION, PolicyController, PolicyFile, PolicyTable, TableKind, TrainedIn,
 };
-pub use qlearn::{Exploration, QLearning, QParams};
+pub use qlearn::QLearning;
 pub use rules::{ExtractedRule, extract_rules, rules_to_table};
-pub use stages::{LastStage, StageEnd, StageRestart};
 pub use summary::{Aggregate, FamilyEntry, SeedRun, TrainSummary, final_mean_reward, mean_std, verdict_name};
-pub use trainer::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, Checkpoint, Progress, StageReport, Trainer};
-pub use warm_start::{DEFAULT_INIT_STRENGTH, Init, StartTables, start_from_policy, start_from_rules, table_from_rules};
+pub use trainer::{
+    CHECKPOINT_FORMAT, CHECKPOINT_VERSION, Checkpoint, EpisodeDone, StageReport, TrainWorlds, Trainer, TrainerBuilder,
+};
+pub use warm_start::{StartTables, start_from_policy, start_from_rules, table_from_rules};
+pub use world_spec::{ShapeSpec, WorldSpec};

@@ -12,9 +12,12 @@ use std::fmt;
 
 use modlearn_sim::limits::{RobotBox, world_bytes_in};
 
-use crate::config::{Algo, LearnConfig, ShapeSpec, WorldSpec};
+pub use crate::bytes::format_bytes;
+use crate::config::LearnConfig;
 use crate::error::LearnError;
-use crate::policy::Mask;
+use crate::options::Algo;
+use crate::options::Mask;
+use crate::world_spec::{ShapeSpec, WorldSpec};
 
 /// One part of a [`Footprint`].
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -120,21 +123,6 @@ pub fn check_budget(footprint: &Footprint, budget: &MemoryBudget) -> Result<(), 
     })
 }
 
-/// A byte count for people: `512 B`, `3.4 KiB`, `1.2 GiB`, `16.0 EiB`.
-pub fn format_bytes(bytes: u64) -> String {
-    const UNITS: [&str; 6] = ["KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
-    if bytes < 1024 {
-        return format!("{bytes} B");
-    }
-    let mut x = bytes as f64 / 1024.0;
-    let mut unit = 0;
-    while x >= 1024.0 && unit < UNITS.len() - 1 {
-        x /= 1024.0;
-        unit += 1;
-    }
-    format!("{x:.1} {}", UNITS[unit])
-}
-
 /// Bytes per row of a Boltzmann table (θ, its cached weights and running
 /// sums, the dirty flag), its episode counts and its cumulative visits.
 const GAPS_ROW: u64 = 3 * 72 + 1 + 44 + 8;
@@ -153,20 +141,6 @@ const POLICY_TEXT_ROW: u64 = 10 * 25 + 4;
 /// checkpoint (bits and text).
 const REWARD_IN_TRAINER: u64 = 8;
 const REWARD_IN_CHECKPOINT: u64 = 8 + 21;
-
-/// Refuses a robot and episode whose visit counts overflow the learners'
-/// per-episode counters (`u32`): GAPS counts every module's visits in one
-/// table, up to `N · T` for one observation.
-pub fn check_counters(algo: Algo, modules: usize, turns: u32) -> Result<(), LearnError> {
-    let visits = (modules as u64).saturating_mul(turns as u64);
-    if matches!(algo, Algo::Gaps | Algo::Igaps) && visits > u32::MAX as u64 {
-        return Err(LearnError::Limit(format!(
-            "{algo} counts the visits of all {modules} modules over {turns} turns in one table: {visits} visits in one episode is more than its counters hold ({}); use fewer modules or turns",
-            u32::MAX
-        )));
-    }
-    Ok(())
-}
 
 /// The box of a spec's start shape, without building a default shape.
 pub fn robot_box(spec: &WorldSpec) -> RobotBox {

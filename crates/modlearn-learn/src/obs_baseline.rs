@@ -27,59 +27,7 @@
 //! (`G_t − b_t`) over `o`'s visits. Both `b_t` and `c_o` depend only on the
 //! visit's observation, its time and past episodes: still unbiased.
 
-use serde::{Deserialize, Serialize};
-
-use crate::error::LearnError;
-use crate::gaps::Baseline;
-
-/// What a GAPS-family reward baseline is kept per (option `baseline_per`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum BaselinePer {
-    /// One baseline per learner (per module for DGAPS): the default.
-    #[default]
-    Run,
-    /// One baseline per observation of each table, learned from the returns
-    /// credited to that observation's visits.
-    Observation,
-    /// The run's baseline plus a per-observation offset `c_o`, learned from
-    /// what the run's baseline leaves over at `o`'s visits (`R − b`, or
-    /// `G_t − b_t` with `credit = to-go`).
-    ObservationOffset,
-}
-
-impl BaselinePer {
-    /// The config name (`run`, `observation`).
-    pub const fn name(self) -> &'static str {
-        match self {
-            BaselinePer::Run => "run",
-            BaselinePer::Observation => "observation",
-            BaselinePer::ObservationOffset => "observation-offset",
-        }
-    }
-}
-
-impl std::fmt::Display for BaselinePer {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for BaselinePer {
-    type Err = LearnError;
-    fn from_str(s: &str) -> Result<BaselinePer, LearnError> {
-        match s {
-            "run" => Ok(BaselinePer::Run),
-            "observation" => Ok(BaselinePer::Observation),
-            "observation-offset" => Ok(BaselinePer::ObservationOffset),
-            _ => Err(LearnError::UnknownName {
-                what: "baseline per",
-                value: s.to_string(),
-                expected: "run, observation, observation-offset",
-            }),
-        }
-    }
-}
+use crate::baseline::Baseline;
 
 /// One table's per-observation baselines and their rate `β`.
 #[derive(Clone, Debug, PartialEq)]
@@ -135,9 +83,9 @@ impl ObservationBaselines {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::counts::{Credit, EpisodeCounts, Step};
-    use crate::gaps::Normalize;
-    use crate::policy::{BoltzmannTable, Mask};
+    use crate::counts::{EpisodeCounts, Step};
+    use crate::options::{BaselinePer, Credit, Mask, Normalize};
+    use crate::policy::BoltzmannTable;
     use modlearn_sim::{Action, NUM_ACTIONS};
 
     #[test]

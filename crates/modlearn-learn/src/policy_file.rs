@@ -5,7 +5,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::Algo;
 use crate::error::LearnError;
-use crate::policy::{BoltzmannTable, Mask};
+use crate::options::Mask;
+use crate::policy::BoltzmannTable;
 
 /// The `format` tag of a [`PolicyFile`].
 pub const POLICY_FORMAT: &str = "modlearn-policy";

@@ -1,73 +1,10 @@
 //! Distributed Q-learning, the baseline of SPEC section 8.
 
 use modlearn_sim::{Action, ActionSet, Controller, Decision, EpisodeOutcome, NUM_ACTIONS, SimRng, World, below, unit};
-use serde::{Deserialize, Serialize};
 
-use crate::error::LearnError;
-use crate::policy::{Mask, exp_nonpositive, pick_probabilities};
-
-/// How Q-learning explores.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Exploration {
-    /// With probability `ε` a uniformly random action, else a greedy one
-    /// (ties broken uniformly at random).
-    #[default]
-    EpsilonGreedy,
-    /// Boltzmann over `Q[o][·] / τ`.
-    Boltzmann,
-}
-
-impl Exploration {
-    /// The config name (`epsilon-greedy`, `boltzmann`).
-    pub const fn name(self) -> &'static str {
-        match self {
-            Exploration::EpsilonGreedy => "epsilon-greedy",
-            Exploration::Boltzmann => "boltzmann",
-        }
-    }
-}
-
-impl std::fmt::Display for Exploration {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for Exploration {
-    type Err = LearnError;
-    fn from_str(s: &str) -> Result<Exploration, LearnError> {
-        match s {
-            "epsilon-greedy" => Ok(Exploration::EpsilonGreedy),
-            "boltzmann" => Ok(Exploration::Boltzmann),
-            _ => Err(LearnError::UnknownName {
-                what: "exploration",
-                value: s.to_string(),
-                expected: "epsilon-greedy, boltzmann",
-            }),
-        }
-    }
-}
-
-/// The parameters of distributed Q-learning.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct QParams {
-    /// Learning rate, in `(0, 1]`.
-    pub alpha: f64,
-    /// Discount `γ`, in `[0, 1]`.
-    pub gamma: f64,
-    /// Exploration rate `ε` of ε-greedy, in `[0, 1]`.
-    pub epsilon: f64,
-    /// The exploration rule (Boltzmann uses the config's `τ`).
-    pub exploration: Exploration,
-}
-
-impl Default for QParams {
-    fn default() -> QParams {
-        QParams { alpha: 0.1, gamma: 0.9, epsilon: 0.1, exploration: Exploration::EpsilonGreedy }
-    }
-}
+use crate::config::QParams;
+use crate::options::{Exploration, Mask};
+use crate::policy::{exp_nonpositive, pick_probabilities};
 
 #[derive(Clone, Copy, Debug)]
 struct Pending {

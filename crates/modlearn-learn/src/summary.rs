@@ -2,11 +2,12 @@
 //! every front end (the `modlearn` command and the Python package), so that
 //! they report the same numbers for the same run.
 
-use crate::config::{LearnConfig, WorldSpec};
+use crate::config::LearnConfig;
 use crate::convergence::Convergence;
 use crate::family::WorldFamily;
 use crate::policy_file::PolicyFile;
 use crate::trainer::{StageReport, Trainer};
+use crate::world_spec::WorldSpec;
 use modlearn_sim::percent_of_t;
 use serde::Serialize;
 

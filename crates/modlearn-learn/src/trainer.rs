@@ -4,18 +4,22 @@
 use modlearn_sim::{NUM_ACTIONS, ObservationMode, SimRng, World, rng_from_seed};
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Algo, LearnConfig, WorldSpec};
+use crate::config::LearnConfig;
 use crate::convergence::{Convergence, ConvergenceParams, ConvergenceReport, block_means, convergence, plateau_at_end};
 use crate::error::LearnError;
 use crate::family::{FamilyWorlds, WorldFamily};
 use crate::gaps::{Dgaps, Gaps};
+use crate::options::Algo;
+use crate::options::{Init, LastStage, StageEnd, StageRestart};
 use crate::policy::BoltzmannTable;
 use crate::policy_file::{POLICY_FORMAT, POLICY_VERSION, PolicyFile, PolicyTable, TableKind};
 use crate::qlearn::QLearning;
-use crate::stages::{LastStage, StageEnd, StageRestart};
-use crate::warm_start::{Init, StartTables, start_from_policy, start_from_rules};
+use crate::warm_start::{StartTables, start_from_policy, start_from_rules};
+use crate::world_spec::WorldSpec;
 
+mod builder;
 mod checkpoint;
+pub use builder::{TrainWorlds, TrainerBuilder};
 use checkpoint::bad;
 pub use checkpoint::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, Checkpoint};
 mod family;
@@ -24,7 +28,7 @@ mod finite;
 
 /// What the progress callback sees after every episode.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Progress {
+pub struct EpisodeDone {
     /// Episodes done so far, this one included (over all IGAPS stages).
     pub episode: u64,
     /// This episode's global reward `R`.
@@ -83,7 +87,7 @@ struct Igaps {
 /// with `rng_from_seed(seed)`.
 ///
 /// [`Trainer::run`] can be called repeatedly; a [`Trainer::checkpoint`] taken
-/// between calls and given to [`Trainer::resume`] continues exactly as an
+/// between calls and given to [`TrainerBuilder::resume`] continues exactly as an
 /// uninterrupted run would.
 #[derive(Clone, Debug)]
 pub struct Trainer {
@@ -105,18 +109,17 @@ pub struct Trainer {
 }
 
 impl Trainer {
-    /// A fresh run. Fails with a clear error on a bad configuration or world.
-    /// A run whose `init` is `policy:FILE` needs the policy: use
-    /// [`Trainer::new_from_policy`].
+    /// A fresh run on one world, from `θ = 0` or the rules `config.init`
+    /// names; the shorthand of `Trainer::builder(spec, config).start(seed)`.
+    /// Fails with a clear error on a bad configuration or world.
     pub fn new(spec: &WorldSpec, config: &LearnConfig, seed: u64) -> Result<Trainer, LearnError> {
-        Trainer::new_from_policy(spec, config, seed, None)
+        Trainer::builder(spec, config).start(seed)
     }
 
-    /// A fresh run whose parameters start where `config.init` says (SPEC
-    /// section 8, warm start); `policy` is the saved policy of `init =
-    /// policy:FILE` (this crate reads no files). A policy that does not fit
-    /// the learner or the world is refused with the reason.
-    pub fn new_from_policy(
+    /// A fresh run on one world whose parameters start where `config.init`
+    /// says (SPEC section 8, warm start); `policy` is the saved policy of
+    /// `init = policy:FILE` (this crate reads no files).
+    pub(super) fn start_one(
         spec: &WorldSpec,
         config: &LearnConfig,
         seed: u64,
@@ -256,7 +259,7 @@ impl Trainer {
 
     /// Runs up to `episodes` more episodes (fewer if IGAPS finishes) and
     /// returns how many ran. `on_episode` is called after each.
-    pub fn run(&mut self, episodes: u64, mut on_episode: impl FnMut(&Progress)) -> u64 {
+    pub fn run(&mut self, episodes: u64, mut on_episode: impl FnMut(&EpisodeDone)) -> u64 {
         let mut done = 0;
         while done < episodes && !self.is_finished() && self.diverged.is_none() {
             let progress = self.episode();
@@ -267,11 +270,11 @@ impl Trainer {
     }
 
     /// Runs until `total_episodes` are done in all (or IGAPS finishes).
-    pub fn run_until(&mut self, total_episodes: u64, on_episode: impl FnMut(&Progress)) -> u64 {
+    pub fn run_until(&mut self, total_episodes: u64, on_episode: impl FnMut(&EpisodeDone)) -> u64 {
         self.run(total_episodes.saturating_sub(self.episodes_done()), on_episode)
     }
 
-    fn episode(&mut self) -> Progress {
+    fn episode(&mut self) -> EpisodeDone {
         if let Some(f) = &mut self.family {
             f.draw(&mut self.world, &mut self.rng);
             f.load_baselines(states_mut(&mut self.learner));
@@ -298,7 +301,7 @@ impl Trainer {
         if self.diverged.is_none() {
             self.diverged = self.non_finite_flag().map(|what| (self.episodes_done(), what));
         }
-        Progress { episode: self.episodes_done(), reward: summary.reward, modules, stage, actions: self.actions }
+        EpisodeDone { episode: self.episodes_done(), reward: summary.reward, modules, stage, actions: self.actions }
     }
 
     /// After an IGAPS episode: the stage's online convergence test and budget.

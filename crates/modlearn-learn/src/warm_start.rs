@@ -4,80 +4,10 @@
 //! saved policy's tables.
 
 use modlearn_sim::{NUM_ACTIONS, ObservationMode, RuleTable};
-use serde::{Deserialize, Serialize};
 
-use crate::config::Algo;
 use crate::error::LearnError;
+use crate::options::Algo;
 use crate::policy_file::{PolicyFile, TableKind};
-
-/// Where `θ` starts (option `init`).
-#[derive(Clone, Debug, Default, PartialEq, Eq, Hash)]
-pub enum Init {
-    /// Every `θ` at 0 (the paper's).
-    #[default]
-    Zero,
-    /// The `hand-fast` rules of the world's motion model, at `init_strength`.
-    HandFast,
-    /// The `hand-shape` rules of the world's motion model, at `init_strength`.
-    HandShape,
-    /// A saved policy's tables (`policy:PATH`; the path is the caller's
-    /// business: this crate reads no files).
-    Policy(String),
-}
-
-impl Init {
-    /// The config name: `zero`, `hand-fast`, `hand-shape` or `policy:PATH`.
-    pub fn name(&self) -> String {
-        match self {
-            Init::Zero => "zero".into(),
-            Init::HandFast => "hand-fast".into(),
-            Init::HandShape => "hand-shape".into(),
-            Init::Policy(p) => format!("policy:{p}"),
-        }
-    }
-}
-
-impl std::fmt::Display for Init {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.name())
-    }
-}
-
-impl std::str::FromStr for Init {
-    type Err = LearnError;
-    fn from_str(s: &str) -> Result<Init, LearnError> {
-        match s {
-            "zero" => Ok(Init::Zero),
-            "hand-fast" => Ok(Init::HandFast),
-            "hand-shape" => Ok(Init::HandShape),
-            _ => match s.strip_prefix("policy:") {
-                Some(p) if !p.is_empty() => Ok(Init::Policy(p.to_string())),
-                _ => Err(LearnError::UnknownName {
-                    what: "init",
-                    value: s.to_string(),
-                    expected: "zero, hand-fast, hand-shape, policy:FILE",
-                }),
-            },
-        }
-    }
-}
-
-impl Serialize for Init {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(&self.name())
-    }
-}
-
-impl<'de> Deserialize<'de> for Init {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Init, D::Error> {
-        let s = String::deserialize(d)?;
-        s.parse().map_err(serde::de::Error::custom)
-    }
-}
-
-/// The default `init_strength`: at `τ = 1` a rule's action then has
-/// probability `e⁴ / (e⁴ + 8) ≈ 0.87` (`docs/learning.md` says how it was chosen).
-pub const DEFAULT_INIT_STRENGTH: f64 = 4.0;
 
 /// The starting tables of a learner: one (shared) or one per module.
 pub type StartTables = Vec<Vec<[f64; NUM_ACTIONS]>>;

@@ -2,24 +2,17 @@
 //! PettingZoo environments. The world, the turn order and the generator all
 //! live here, in Rust; Python only passes actions in and reads values out.
 
-use crate::setup::WorldOpts;
+use crate::world::{PyWorld, layer_error};
 use modlearn_sim::{Action, DecisionTiming, Observer, Pos, SimRng, Stepper, TraceWriter, World, rng_from_seed};
 use numpy::ndarray::Array3;
 use numpy::{IntoPyArray, PyArray1, PyArray3};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
-/// The names of the nine actions, for messages.
-pub const ACTION_NAMES: &str = "0 N, 1 NE, 2 E, 3 SE, 4 S, 5 SW, 6 W, 7 NW, 8 NOP";
-
 /// Checks an action index from Python.
 #[inline]
 pub fn action(a: i64) -> PyResult<Action> {
-    if (0..9).contains(&a) {
-        Ok(Action::ALL[a as usize])
-    } else {
-        Err(PyValueError::new_err(format!("action {a} is outside 0..=8 ({ACTION_NAMES})")))
-    }
+    modlearn_run::action(a).map_err(layer_error)
 }
 
 /// An episode of one world, stepped from outside (SPEC section 6).
@@ -39,7 +32,7 @@ pub fn action(a: i64) -> PyResult<Action> {
 /// a pure function of these), trace and last event included.
 #[pyclass(module = "modlearn._modlearn")]
 pub struct Episode {
-    opts: WorldOpts,
+    opts: PyWorld,
     stepper: Stepper,
     rng: SimRng,
     record: bool,
@@ -56,14 +49,14 @@ pub struct Episode {
 #[derive(serde::Serialize, serde::Deserialize)]
 struct EpisodeState {
     version: u32,
-    opts: WorldOpts,
+    opts: PyWorld,
     record: bool,
     rng: SimRng,
     episode_rng: Option<SimRng>,
     log: Vec<u8>,
 }
 
-const STATE_VERSION: u32 = 1;
+const STATE_VERSION: u32 = 2;
 
 impl Episode {
     fn finish_trace(&mut self) {
@@ -128,11 +121,10 @@ impl Episode {
         Ok(dx)
     }
 
-    fn build(opts: WorldOpts, rng: SimRng, record: bool) -> PyResult<Episode> {
-        let world = opts.resolve()?.world()?;
+    fn build(opts: PyWorld, rng: SimRng, record: bool) -> PyResult<Episode> {
+        let world = opts.resolve()?.world().map_err(layer_error)?;
         if record {
-            let bytes = modlearn_sim::limits::trace_bytes(world.len(), world.obstacles().len(), world.config().turns);
-            crate::limits::check_items("bytes of the recorded trace", bytes, 1)?;
+            modlearn_run::check_trace(&world).map_err(layer_error)?;
         }
         Ok(Episode {
             opts,
@@ -202,7 +194,7 @@ impl Episode {
 }
 
 /// An action event as Python sees it: `(turn, module, obs, action, moved, from, to, fall)`.
-type EventTuple = (u32, u32, u16, usize, bool, (i32, i32), (i32, i32), u32);
+type EventTuple = (u32, u32, u32, usize, bool, (i32, i32), (i32, i32), u32);
 
 fn cells(ps: &[Pos]) -> Vec<(i32, i32)> {
     ps.iter().map(|p| (p.x, p.y)).collect()
@@ -211,22 +203,14 @@ fn cells(ps: &[Pos]) -> Vec<(i32, i32)> {
 #[pymethods]
 impl Episode {
     #[new]
-    #[pyo3(signature = (seed=1, record=false, modules=None, turns=None, motion=None, order=None, observation=None, ground=None, timing=None, scenario=None))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (seed=1, record=false, world=None, **kwargs))]
     fn new(
         seed: u64,
         record: bool,
-        modules: Option<usize>,
-        turns: Option<u32>,
-        motion: Option<String>,
-        order: Option<String>,
-        observation: Option<String>,
-        ground: Option<String>,
-        timing: Option<String>,
-        scenario: Option<(String, String)>,
+        world: Option<Bound<'_, pyo3::types::PyDict>>,
+        kwargs: Option<Bound<'_, pyo3::types::PyDict>>,
     ) -> PyResult<Episode> {
-        let opts = WorldOpts { modules, turns, motion, order, observation, ground, timing, scenario };
-        Episode::build(opts, rng_from_seed(seed), record)
+        Episode::build(PyWorld::from_both(world.as_ref(), kwargs.as_ref())?, rng_from_seed(seed), record)
     }
 
     /// Starts a fresh episode; `seed` re-seeds the generator, else it continues.
@@ -270,7 +254,7 @@ impl Episode {
 
     /// Module `m`'s observation index now.
     #[inline]
-    fn observe(&self, m: usize) -> PyResult<u16> {
+    fn observe(&self, m: usize) -> PyResult<u32> {
         Ok(self.world().observe(self.check_module(m)?).0)
     }
 
@@ -282,7 +266,7 @@ impl Episode {
     }
 
     /// Every module's observation index now, by id.
-    fn observe_all(&self) -> Vec<u16> {
+    fn observe_all(&self) -> Vec<u32> {
         let w = self.world();
         (0..w.len() as u32).map(|m| w.observe(modlearn_sim::ModuleId(m)).0).collect()
     }
@@ -381,7 +365,7 @@ impl Episode {
         if scale == 0 || scale > 256 {
             return Err(PyValueError::new_err("scale must be in 1..=256"));
         }
-        crate::limits::check_image(self.world(), scale)?;
+        modlearn_run::check_image(self.world(), scale).map_err(layer_error)?;
         Ok(render_rgb(self.world(), scale).into_pyarray(py))
     }
 

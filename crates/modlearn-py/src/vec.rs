@@ -1,8 +1,8 @@
 //! [`VecEnv`]: many worlds stepped per call, numpy arrays in and out, with the
 //! GIL released while the worlds step.
 
-use crate::episode::ACTION_NAMES;
-use crate::setup::WorldOpts;
+use crate::world::{PyWorld, layer_error};
+use modlearn_run::ACTION_NAMES;
 use modlearn_sim::{Action, ModuleId, ObservationMode, SimRng, Stepper, World, rng_from_seed};
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
@@ -178,7 +178,7 @@ impl VecEnvCore {
 #[pymethods]
 impl VecEnvCore {
     #[new]
-    #[pyo3(signature = (num_envs, seed=1, parallel=false, digits=false, global_reward=false, threads=true, modules=None, turns=None, motion=None, order=None, observation=None, ground=None, timing=None, scenario=None))]
+    #[pyo3(signature = (num_envs, seed=1, parallel=false, digits=false, global_reward=false, threads=true, world=None, **kwargs))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_envs: usize,
@@ -187,22 +187,18 @@ impl VecEnvCore {
         digits: bool,
         global_reward: bool,
         threads: bool,
-        modules: Option<usize>,
-        turns: Option<u32>,
-        motion: Option<String>,
-        order: Option<String>,
-        observation: Option<String>,
-        ground: Option<String>,
-        timing: Option<String>,
-        scenario: Option<(String, String)>,
+        world: Option<Bound<'_, pyo3::types::PyDict>>,
+        kwargs: Option<Bound<'_, pyo3::types::PyDict>>,
     ) -> PyResult<VecEnvCore> {
+        let mut opts = PyWorld::from_both(world.as_ref(), kwargs.as_ref())?;
+        let timing = opts.get("timing").map(str::to_string);
         if num_envs == 0 {
             return Err(PyValueError::new_err("num_envs must be at least 1"));
         }
         // Parallel mode is the turn-start semantics by construction; AEC mode the sequential.
         let timing = match (parallel, timing.as_deref()) {
             (true, None | Some("turn-start")) => Some("turn-start".to_string()),
-            (false, None | Some("sequential")) => timing,
+            (false, None | Some("sequential")) => timing.clone(),
             (true, Some(t)) => {
                 return Err(PyValueError::new_err(format!(
                     "parallel mode has decision timing turn-start (all modules choose at the turn's start), not `{t}`"
@@ -214,9 +210,11 @@ impl VecEnvCore {
                 )));
             }
         };
-        let opts = WorldOpts { modules, turns, motion, order, observation, ground, timing, scenario };
-        let world = opts.resolve()?.world()?;
-        crate::limits::check_copies(&world, num_envs)?;
+        if let Some(t) = &timing {
+            opts.set("timing", t);
+        }
+        let world = opts.resolve()?.world().map_err(layer_error)?;
+        modlearn_run::check_copies(&world, num_envs).map_err(layer_error)?;
         let n = world.len();
         let mode = world.config().observation;
         let slots = (0..num_envs as u64)
@@ -395,7 +393,7 @@ impl VecEnvCore {
         if scale == 0 || scale > 256 {
             return Err(PyValueError::new_err("scale must be in 1..=256"));
         }
-        crate::limits::check_image(s.world(), scale)?;
+        modlearn_run::check_image(s.world(), scale).map_err(layer_error)?;
         Ok(crate::episode::render_rgb(s.world(), scale).into_pyarray(py))
     }
 

@@ -4,6 +4,7 @@ byte for byte as the original, independently of it; SuperSuit's standard
 
 import copy
 import pickle
+import re
 
 import numpy as np
 import pytest
@@ -110,7 +111,7 @@ def test_fresh_and_finished_environments_pickle():
 def test_a_bad_state_is_refused():
     with pytest.raises(ValueError, match="not a modlearn episode state"):
         Episode.from_state("{}")
-    state = Episode(seed=1).state_json().replace('"version":1', '"version":99')
+    state = re.sub(r'"version":\d+', '"version":99', Episode(seed=1).state_json())
     with pytest.raises(ValueError, match="version 99"):
         Episode.from_state(state)
 

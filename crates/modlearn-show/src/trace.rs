@@ -458,7 +458,7 @@ impl Checker {
         Ok(Step {
             turn: raw.turn,
             module: ModuleId(raw.module),
-            obs: Observation(raw.obs as u32),
+            obs: Observation(raw.obs),
             action,
             moved: raw.moved,
             from,

@@ -4,10 +4,12 @@
 
 use super::Profile;
 use crate::output::{mean_std, write_atomic};
-use crate::train::{ResolvedTrain, SeedRun, curve_csv, progress_bar, train_seeds};
+use crate::train::{curve_csv, progress_bar, train_seeds};
 use anyhow::{Context, Result};
 use modlearn_gaits::Gait;
+use modlearn_learn::SeedRun;
 use modlearn_learn::{EvalMode, Init, LearnConfig, PolicyFile, Trainer, WorldSpec};
+use modlearn_run::ResolvedTrain;
 use modlearn_sim::{Controller, MotionModel, World, rng_from_seed};
 use rayon::prelude::*;
 use std::path::PathBuf;
@@ -116,7 +118,7 @@ impl Ctx {
             starts
                 .par_iter()
                 .map(|&(seed, policy)| {
-                    let mut t = Trainer::new_from_policy(spec, &learn, seed, Some(policy))?;
+                    let mut t = Trainer::builder(spec, &learn).start_policy(Some(policy)).start(seed)?;
                     let started = Instant::now();
                     t.run_until(episodes, |_| bar.inc(1));
                     Ok(SeedRun::of(&t, started.elapsed().as_secs_f64(), 0.0))
@@ -203,7 +205,7 @@ impl Ctx {
 }
 
 pub(super) fn world_spec(motion: MotionModel, modules: usize, turns: u32) -> WorldSpec {
-    crate::train::default_world(motion, modules, turns)
+    modlearn_run::default_world(motion, modules, turns)
 }
 
 /// One learner row's figures.

@@ -5,8 +5,8 @@
 use super::context::{Ctx, csv_num, fmt_int, fmt_num, mean_of, stage_reward, stage_stats, world_spec};
 use super::table_one::best;
 use crate::plot::{Plot, Series};
-use crate::train::SeedRun;
 use anyhow::{Context, Result};
+use modlearn_learn::SeedRun;
 use modlearn_learn::{Algo, LastStage, LearnConfig, PolicyFile, Trainer};
 use modlearn_sim::{MotionModel, percent_of_t};
 use plotters::chart::SeriesLabelPosition;

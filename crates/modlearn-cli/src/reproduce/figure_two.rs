@@ -5,8 +5,8 @@
 use super::context::{Ctx, csv_num, fmt_num, online_convergence, stage_stats, world_spec};
 use super::table_one::{SCHEDULE, TableOne, best};
 use crate::plot::{Plot, Series};
-use crate::train::SeedRun;
 use anyhow::Result;
+use modlearn_learn::SeedRun;
 use modlearn_learn::{Algo, LearnConfig};
 use modlearn_sim::MotionModel;
 use plotters::chart::SeriesLabelPosition;

@@ -3,13 +3,14 @@
 //! evaluated on worlds it never saw, for Figure 4 and section V.C.
 
 use super::context::Ctx;
-use crate::family::{Member, relative_to, world_family};
 use crate::output::{mean_std, write_atomic};
-use crate::setup::{WorldArgs, parse_sizes_arg};
-use crate::train::{ResolvedTrain, SeedRun};
 use anyhow::Result;
 use modlearn_gaits::Gait;
+use modlearn_learn::SeedRun;
 use modlearn_learn::{EvalMode, LearnConfig, PolicyFile};
+use modlearn_run::ResolvedTrain;
+use modlearn_run::{Member, relative_to, world_family};
+use modlearn_run::{WorldOptions, parse_sizes_arg};
 use modlearn_sim::{CourseKind, CourseOptions, ObservationMode, generate_course};
 use std::path::PathBuf;
 
@@ -36,10 +37,10 @@ pub(super) fn course_family(ctx: &Ctx, folder: &str, courses: &[CourseText]) -> 
         write_atomic(&dir.join(format!("{name}.txt")), text.as_bytes())?;
     }
     let files: Vec<PathBuf> = courses.iter().map(|(name, _)| dir.join(format!("{name}.txt"))).collect();
-    let args = WorldArgs { scenario: files, observation: Some(ObservationMode::Ternary), ..WorldArgs::default() };
+    let args = WorldOptions { scenario: files, observation: Some(ObservationMode::Ternary), ..WorldOptions::default() };
     let mut members = args.resolve_family()?;
     for m in &mut members {
-        m.scenario = m.scenario.as_ref().map(|p| relative_to(p, &configs));
+        m.scenario = m.scenario.as_ref().map(|p| relative_to(std::path::Path::new(p), &configs).display().to_string());
     }
     Ok(members)
 }
@@ -47,13 +48,13 @@ pub(super) fn course_family(ctx: &Ctx, folder: &str, courses: &[CourseText]) -> 
 /// Flat ground with every robot size of `sizes` (`A..B` or `A,B,C`).
 pub(super) fn size_family(sizes: &str) -> Result<Vec<Member>> {
     let sizes = parse_sizes_arg(sizes).map_err(anyhow::Error::msg)?;
-    WorldArgs { modules: Some(sizes), ..WorldArgs::default() }.resolve_family()
+    WorldOptions { modules: Some(sizes), ..WorldOptions::default() }.resolve_family()
 }
 
 /// A world's label in the report: its scenario's file name, or flat ground with its size.
 pub(super) fn label(m: &Member) -> String {
     match &m.scenario {
-        Some(p) => p.file_stem().map_or_else(|| p.display().to_string(), |s| s.to_string_lossy().into_owned()),
+        Some(p) => std::path::Path::new(p).file_stem().map_or_else(|| p.clone(), |s| s.to_string_lossy().into_owned()),
         None => format!("flat ground, {} modules", m.resolved.shape.len()),
     }
 }
@@ -91,10 +92,10 @@ pub(super) struct WorldScore {
 /// Every policy on every world, `episodes` episodes from evaluation seed 7,
 /// sampling its distribution as it learned.
 pub(super) fn policy_scores(members: &[Member], policies: &[PolicyFile], episodes: usize) -> Result<Vec<WorldScore>> {
-    let per_policy: Vec<Vec<crate::per_world::Row>> = policies
+    let per_policy: Vec<Vec<modlearn_run::FamilyRow>> = policies
         .iter()
         .map(|pol| {
-            crate::per_world::evaluate(members, episodes, 7, |world| {
+            modlearn_run::family_rows(members, episodes, 7, |world| {
                 Ok(Box::new(pol.controller(world, EvalMode::Stochastic)?))
             })
         })
@@ -112,7 +113,7 @@ pub(super) fn policy_scores(members: &[Member], policies: &[PolicyFile], episode
 
 /// A hand-designed gait on every world (evaluation seed 7), in the family's encoding.
 pub(super) fn gait_scores(members: &[Member], gait: Gait, episodes: usize) -> Result<Vec<WorldScore>> {
-    let rows = crate::per_world::evaluate(members, episodes, 7, |world| {
+    let rows = modlearn_run::family_rows(members, episodes, 7, |world| {
         let cfg = world.config();
         Ok(Box::new(gait.table(cfg.motion, cfg.observation)))
     })?;

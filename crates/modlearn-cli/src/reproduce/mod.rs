@@ -134,7 +134,7 @@ pub fn main(args: ReproduceArgs) -> Result<()> {
     if args.out.join("REPORT.md").exists() && !args.out.join(".reproduce-complete").exists() {
         eprintln!("note: {} holds an unfinished run; it is overwritten", args.out.display());
     }
-    crate::limits::check_threads(args.threads)?;
+    modlearn_run::check_threads(args.threads)?;
     rayon::ThreadPoolBuilder::new().num_threads(args.threads).build_global().ok();
     let mut ctx = Ctx {
         out: args.out.clone(),

@@ -7,8 +7,8 @@
 use super::context::{Ctx, block_curve, csv_num, csv_text, fmt_int, fmt_num, learner_stats, thousands, world_spec};
 use super::statistics::iqm_ci;
 use crate::plot::{Plot, Series};
-use crate::train::SeedRun;
 use anyhow::Result;
+use modlearn_learn::SeedRun;
 use modlearn_learn::{Algo, Init, LearnConfig, WorldSpec};
 use modlearn_sim::{DecisionTiming, GroundMode, ModuleOrder, MotionModel, percent_of_t};
 use plotters::chart::SeriesLabelPosition;

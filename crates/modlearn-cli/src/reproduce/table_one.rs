@@ -8,9 +8,9 @@ use super::context::{
 };
 use super::statistics::{Scores, how_sure, improvement};
 use crate::output::mean_std;
-use crate::train::SeedRun;
 use anyhow::Result;
 use modlearn_gaits::Gait;
+use modlearn_learn::SeedRun;
 use modlearn_learn::{Algo, LearnConfig, Preset};
 use modlearn_sim::{MotionModel, percent_of_t};
 use std::fmt::Write as _;

@@ -6,14 +6,17 @@ use modlearn_sim::NUM_ACTIONS;
 use serde::{Deserialize, Serialize};
 
 use super::{Learner, StageReport, Trainer};
-use crate::config::{Algo, LearnConfig, WorldSpec};
+use crate::baseline::Baseline;
+use crate::config::LearnConfig;
 use crate::convergence::block_means;
 use crate::error::LearnError;
 use crate::family::FamilyCheckpoint;
-use crate::gaps::{Baseline, Dgaps, Gaps, LearnerState};
+use crate::gaps::{Dgaps, Gaps, LearnerState};
 use crate::obs_baseline::ObservationBaselines;
+use crate::options::Algo;
 use crate::policy::BoltzmannTable;
 use crate::qlearn::QLearning;
+use crate::world_spec::WorldSpec;
 use modlearn_sim::SimRng;
 
 /// Everything a [`Trainer`] needs to continue: parameters, RNG state,
@@ -125,11 +128,15 @@ impl Trainer {
         }
     }
 
-    /// Continues a run from `checkpoint`. The spec must be the checkpoint's and
-    /// the config the same (floating-point values may differ by rounding, as
-    /// after a text round trip; the values given here are used), else a
-    /// [`LearnError::BadCheckpoint`] says what differs.
-    pub fn resume(spec: &WorldSpec, config: &LearnConfig, checkpoint: Checkpoint) -> Result<Trainer, LearnError> {
+    /// Continues a run on one world from `checkpoint`. The spec must be the
+    /// checkpoint's and the config the same (floating-point values may differ
+    /// by rounding, as after a text round trip; the values given here are
+    /// used), else a [`LearnError::BadCheckpoint`] says what differs.
+    pub(super) fn resume_one(
+        spec: &WorldSpec,
+        config: &LearnConfig,
+        checkpoint: Checkpoint,
+    ) -> Result<Trainer, LearnError> {
         let c = checkpoint;
         if c.format != CHECKPOINT_FORMAT || c.version != CHECKPOINT_VERSION {
             return Err(bad(format!(
@@ -254,10 +261,10 @@ impl Trainer {
         let config = checkpoint.config.clone();
         if let Some(f) = &checkpoint.family {
             let family = f.worlds.clone();
-            return Trainer::resume_family(&family, &config, checkpoint);
+            return Trainer::builder(&family, &config).resume(checkpoint);
         }
         let spec = checkpoint.spec.clone();
-        Trainer::resume(&spec, &config, checkpoint)
+        Trainer::builder(&spec, &config).resume(checkpoint)
     }
 }
 

@@ -6,33 +6,29 @@
 use super::{Learner, Trainer};
 use crate::config::{Algo, LearnConfig};
 use crate::error::LearnError;
-use crate::family::{BaselineScope, FamilyWorlds, WorldFamily};
+use crate::family::{FamilyWorlds, WorldFamily};
 use crate::gaps::LearnerState;
+use crate::options::BaselineScope;
 use crate::policy_file::PolicyFile;
 use crate::trainer::{Checkpoint, bad};
 
 impl Trainer {
     /// A fresh run on a family of worlds (SPEC v2 section 8): before each
     /// episode its world is drawn uniformly from `family` with the run's
-    /// generator. A family of one world is [`Trainer::new`] on that world (no
-    /// draw). DGAPS and Q-learning keep one table per module of the largest
-    /// robot, and a smaller world uses the first `N` tables. IGAPS grows the
-    /// robot itself, so its family must have one robot size (scenarios only):
-    /// each stage then trains on every scenario at the stage's size.
-    pub fn new_family(family: &WorldFamily, config: &LearnConfig, seed: u64) -> Result<Trainer, LearnError> {
-        Trainer::new_family_from_policy(family, config, seed, None)
-    }
-
-    /// [`Trainer::new_family`] with a warm start ([`Trainer::new_from_policy`]):
-    /// the starting tables are those of the family's largest robot.
-    pub fn new_family_from_policy(
+    /// generator. A family of one world is a run on that world (no draw).
+    /// DGAPS and Q-learning keep one table per module of the largest robot,
+    /// and a smaller world uses the first `N` tables. IGAPS grows the robot
+    /// itself, so its family must have one robot size (scenarios only): each
+    /// stage then trains on every scenario at the stage's size. A warm start
+    /// starts from the tables of the family's largest robot.
+    pub(super) fn start_family(
         family: &WorldFamily,
         config: &LearnConfig,
         seed: u64,
         policy: Option<&PolicyFile>,
     ) -> Result<Trainer, LearnError> {
         if family.len() == 1 {
-            return Trainer::new_from_policy(&family.worlds()[0].spec, config, seed, policy);
+            return Trainer::start_one(&family.worlds()[0].spec, config, seed, policy);
         }
         let home = family.largest();
         if config.algo == Algo::Igaps {
@@ -47,7 +43,7 @@ impl Trainer {
                 family.build_all(Some(m))?;
             }
         }
-        let mut t = Trainer::new_from_policy(&family.worlds()[home].spec, config, seed, policy)?;
+        let mut t = Trainer::start_one(&family.worlds()[home].spec, config, seed, policy)?;
         t.install_family(family)?;
         Ok(t)
     }
@@ -73,15 +69,15 @@ impl Trainer {
         Ok(())
     }
 
-    /// Continues a run on a family from `checkpoint`, as [`Trainer::resume`]
-    /// does for one world; the family must be the checkpoint's.
-    pub fn resume_family(
+    /// Continues a run on a family from `checkpoint`, as for one world; the
+    /// family must be the checkpoint's.
+    pub(super) fn resume_family(
         family: &WorldFamily,
         config: &LearnConfig,
         checkpoint: Checkpoint,
     ) -> Result<Trainer, LearnError> {
         if family.len() == 1 {
-            return Trainer::resume(&family.worlds()[0].spec, config, checkpoint);
+            return Trainer::resume_one(&family.worlds()[0].spec, config, checkpoint);
         }
         let mut c = checkpoint;
         let Some(state) = c.family.take() else {
@@ -93,7 +89,7 @@ impl Trainer {
         if state.current >= family.len() {
             return Err(bad(format!("its current world {} is not in a family of {}", state.current, family.len())));
         }
-        let mut t = Trainer::resume(&family.worlds()[family.largest()].spec, config, c)?;
+        let mut t = Trainer::resume_one(&family.worlds()[family.largest()].spec, config, c)?;
         t.install_family(family)?;
         let f = t.family.as_mut().expect("installed");
         f.set_baseline_bits(&state.baselines)?;

@@ -46,7 +46,7 @@ fn a_family_of_one_world_is_that_world() {
     let one = WorldFamily::single(flat(5).spec);
     for algo in [Algo::Gaps, Algo::Dgaps, Algo::QLearning] {
         let c = best(algo);
-        let mut a = Trainer::new_family(&one, &c, 3).unwrap();
+        let mut a = Trainer::builder(&one, &c).start(3).unwrap();
         let mut b = Trainer::new(&one.worlds()[0].spec, &c, 3).unwrap();
         a.run(200, |_| {});
         b.run(200, |_| {});
@@ -58,7 +58,7 @@ fn a_family_of_one_world_is_that_world() {
 #[test]
 fn every_world_is_drawn_uniformly() {
     let f = sizes(&[3, 4, 5, 6]);
-    let mut t = Trainer::new_family(&f, &best(Algo::Gaps), 1).unwrap();
+    let mut t = Trainer::builder(&f, &best(Algo::Gaps)).start(1).unwrap();
     let mut counts = [0u32; 7];
     t.run(4000, |p| counts[p.modules] += 1);
     for n in 3..=6 {
@@ -83,17 +83,17 @@ fn a_family_run_is_deterministic_and_resumes_exactly() {
         (terrain(), igaps),
     ];
     for (family, c) in runs {
-        let mut straight = Trainer::new_family(&family, &c, 42).unwrap();
+        let mut straight = Trainer::builder(&family, &c).start(42).unwrap();
         straight.run(400, |_| {});
-        let mut again = Trainer::new_family(&family, &c, 42).unwrap();
+        let mut again = Trainer::builder(&family, &c).start(42).unwrap();
         again.run(400, |_| {});
         assert_eq!(straight.rewards(), again.rewards(), "{:?}", c.algo);
-        let mut first = Trainer::new_family(&family, &c, 42).unwrap();
+        let mut first = Trainer::builder(&family, &c).start(42).unwrap();
         first.run(170, |_| {});
         let json = serde_json::to_string(&first.checkpoint()).unwrap();
         let ck: Checkpoint = serde_json::from_str(&json).unwrap();
         assert!(ck.family.is_some());
-        let mut resumed = Trainer::resume_family(&family, &c, ck.clone()).unwrap();
+        let mut resumed = Trainer::builder(&family, &c).resume(ck.clone()).unwrap();
         resumed.run(230, |_| {});
         assert_eq!(straight.rewards(), resumed.rewards(), "{:?}", c.algo);
         assert_eq!(straight.policy(), resumed.policy(), "{:?}", c.algo);
@@ -101,8 +101,8 @@ fn a_family_run_is_deterministic_and_resumes_exactly() {
         from.run(230, |_| {});
         assert_eq!(straight.rewards(), from.rewards());
         // A family checkpoint is not one world's, nor another family's.
-        assert!(Trainer::resume(straight.spec(), &c, ck.clone()).is_err());
-        assert!(Trainer::resume_family(&sizes(&[2, 3]), &c, ck).is_err());
+        assert!(Trainer::builder(straight.spec(), &c).resume(ck.clone()).is_err());
+        assert!(Trainer::builder(&sizes(&[2, 3]), &c).resume(ck).is_err());
     }
 }
 
@@ -111,7 +111,7 @@ fn per_module_learners_keep_the_largest_robots_tables() {
     let f = sizes(&[3, 6, 4]);
     for algo in [Algo::Dgaps, Algo::QLearning] {
         let c = if algo == Algo::Dgaps { best(algo) } else { LearnConfig { algo, ..LearnConfig::default() } };
-        let mut t = Trainer::new_family(&f, &c, 5).unwrap();
+        let mut t = Trainer::builder(&f, &c).start(5).unwrap();
         let mut seen = Vec::new();
         t.run(300, |p| seen.push(p.modules));
         assert!(seen.contains(&3) && seen.contains(&4) && seen.contains(&6));
@@ -133,7 +133,7 @@ fn per_module_learners_keep_the_largest_robots_tables() {
 fn per_world_baselines_change_a_family_run_and_nothing_else() {
     let run = |family: &WorldFamily, scope| {
         let c = LearnConfig { baseline_scope: scope, ..best(Algo::Gaps) };
-        let mut t = Trainer::new_family(family, &c, 9).unwrap();
+        let mut t = Trainer::builder(family, &c).start(9).unwrap();
         t.run(300, |_| {});
         t.rewards().to_vec()
     };
@@ -147,9 +147,9 @@ fn igaps_takes_scenarios_but_not_sizes() {
     let mut c = best(Algo::Igaps);
     c.schedule = Some(vec![2, 6]);
     c.stage_budget = 50;
-    let err = Trainer::new_family(&sizes(&[4, 6]), &c, 0).expect_err("refused");
+    let err = Trainer::builder(&sizes(&[4, 6]), &c).start(0).expect_err("refused");
     assert!(err.to_string().contains("IGAPS"), "{err}");
-    let mut t = Trainer::new_family(&terrain(), &c, 0).unwrap();
+    let mut t = Trainer::builder(&terrain(), &c).start(0).unwrap();
     let mut sizes_seen = Vec::new();
     t.run(100, |p| sizes_seen.push(p.modules));
     assert_eq!(sizes_seen[0], 2);
@@ -169,7 +169,7 @@ fn worlds_with_other_settings_are_refused() {
     assert!(WorldFamily::new(Vec::new()).is_err());
     // A bad world fails before training.
     let blocked = course("blocked", 4, &[(0, 0)]);
-    assert!(Trainer::new_family(&WorldFamily::new(vec![flat(4), blocked]).unwrap(), &best(Algo::Gaps), 0).is_err());
+    assert!(Trainer::builder(&WorldFamily::new(vec![flat(4), blocked]).unwrap(), &best(Algo::Gaps)).start(0).is_err());
 }
 
 /// A binary policy converted to ternary acts exactly as the binary one, in

@@ -24,7 +24,7 @@ fn a_step_size_that_overflows_stops_the_run_at_that_episode() {
         let mut again = Trainer::new(&spec, &config, 3).unwrap();
         again.run(ran - 1, |_| {});
         assert!(again.diverged().is_none() && again.check_finite().is_ok(), "{algo}");
-        let resumed = Trainer::resume(&spec, &config, again.checkpoint()).unwrap();
+        let resumed = Trainer::builder(&spec, &config).resume(again.checkpoint()).unwrap();
         assert!(resumed.policy().validate().is_ok());
     }
 }

@@ -87,7 +87,7 @@ fn resume_equals_an_uninterrupted_run() {
             first.run_until(cut, |_| {});
             let json = serde_json::to_string(&first.checkpoint()).unwrap();
             let ckpt: Checkpoint = serde_json::from_str(&json).unwrap();
-            let mut resumed = Trainer::resume(&s, &c, ckpt).unwrap();
+            let mut resumed = Trainer::builder(&s, &c).resume(ckpt).unwrap();
             resumed.run_until(total, |_| {});
             assert_eq!(straight.rewards(), resumed.rewards(), "{:?} cut {cut}", c.algo);
             assert_eq!(straight.checkpoint(), resumed.checkpoint(), "{:?} cut {cut}", c.algo);
@@ -229,7 +229,7 @@ fn bad_configurations_are_errors() {
         .is_some()
     );
     assert!(with(&|c| c.convergence.block = 0).is_some());
-    let e: LearnError = "sarsa".parse::<Algo>().unwrap_err();
+    let e: LearnError = "sarsa".parse::<Algo>().unwrap_err().into();
     assert!(e.to_string().contains("unknown algorithm `sarsa`"), "{e}");
     assert_eq!("qlearn".parse::<Algo>().unwrap(), Algo::QLearning);
     // A robot that cannot be built.
@@ -281,21 +281,21 @@ fn bad_policies_and_checkpoints_are_errors() {
 
     // Checkpoints of another world or configuration, or corrupt.
     let ckpt = t.checkpoint();
-    assert!(Trainer::resume(&spec(5), &config(Algo::Dgaps), ckpt.clone()).is_err());
-    assert!(Trainer::resume(&s, &config(Algo::Gaps), ckpt.clone()).is_err());
+    assert!(Trainer::builder(&spec(5), &config(Algo::Dgaps)).resume(ckpt.clone()).is_err());
+    assert!(Trainer::builder(&s, &config(Algo::Gaps)).resume(ckpt.clone()).is_err());
     let mut bad = ckpt.clone();
     bad.reward_bits.pop();
-    assert!(matches!(Trainer::resume(&s, &config(Algo::Dgaps), bad), Err(LearnError::BadCheckpoint(_))));
+    assert!(matches!(Trainer::builder(&s, &config(Algo::Dgaps)).resume(bad), Err(LearnError::BadCheckpoint(_))));
     let mut bad = ckpt.clone();
     bad.table_bits[0].pop();
-    assert!(Trainer::resume(&s, &config(Algo::Dgaps), bad).is_err());
+    assert!(Trainer::builder(&s, &config(Algo::Dgaps)).resume(bad).is_err());
     let mut bad = ckpt.clone();
     bad.table_bits[0][3][0] = f64::NAN.to_bits();
-    assert!(Trainer::resume(&s, &config(Algo::Dgaps), bad).is_err());
+    assert!(Trainer::builder(&s, &config(Algo::Dgaps)).resume(bad).is_err());
     // The same config after a text round trip is accepted.
     let mut c = config(Algo::Dgaps);
     c.alpha = 0.01 * (1.0 + 1e-15);
-    assert!(Trainer::resume(&s, &c, ckpt.clone()).is_ok());
+    assert!(Trainer::builder(&s, &c).resume(ckpt.clone()).is_ok());
     assert!(Trainer::from_checkpoint(ckpt).is_ok());
 }
 

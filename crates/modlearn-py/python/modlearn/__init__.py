@@ -35,7 +35,7 @@ from ._modlearn import run as _run
 from ._modlearn import train as _train
 
 __all__ = ["train", "run", "VecEnv", "Episode", "gait_table", "ACTIONS", "WORLD_KEYS", "LEARN_KEYS", "__version__"]
-__version__ = "0.1.0"
+from ._modlearn import __version__  # noqa: E402  (one version: the Rust crates')
 
 #: The nine actions, by index.
 ACTIONS = ("N", "NE", "E", "SE", "S", "SW", "W", "NW", "NOP")
@@ -91,27 +91,29 @@ def train(
     if seed is not None and seeds is not None:
         raise ValueError("give seed or seeds, not both")
     seed_list = [_config.as_uint("seed", seed)] if seed is not None else (_config.parse_seeds(seeds) if seeds is not None else [1])
-    config = dict(config)
+    config = dict(config, algo=_config.as_str("algo", algo))
     family = _config.family_of(config)
-    kwargs = _config.typed(dict(config, algo=_config.as_str("algo", algo)))
-    kwargs.update(family)
-    init = kwargs.get("init")
-    if isinstance(init, str) and init.startswith("policy:"):
-        path = init[len("policy:"):]
-        try:
-            with open(path, encoding="utf-8") as f:
-                kwargs["init_policy_json"] = f.read()
-        except OSError as e:
-            raise ValueError(f"init = {init}: cannot read the policy: {e}") from None
+    preset = config.pop("preset", None)
     text = _train(
         episodes=_config.as_uint("episodes", episodes),
         seeds=seed_list,
         threads=_config.as_uint("threads", threads, 4096),
         with_rewards=_config.optional_bool("with_rewards", with_rewards),
         with_policy=_config.optional_bool("with_policy", with_policy),
-        **kwargs,
+        preset=None if preset is None else _config.as_str("preset", preset),
+        learn=_config.learn_of(config),
+        world=_config.world_of(config),
+        scenarios=family.get("scenarios"),
+        sizes=_sizes_text(family),
     )
     return json.loads(text)
+
+
+def _sizes_text(family: Dict[str, Any]) -> Optional[str]:
+    """A family's robot sizes as ``--modules`` takes them (``"4..25"``, ``"4,9"``)."""
+    if "sizes" in family:
+        return ",".join(str(n) for n in family["sizes"])
+    return family.get("sizes_text")
 
 
 def run(
@@ -136,17 +138,7 @@ def run(
     kwargs: Dict[str, Any] = {}
     if isinstance(controller, str):
         name = controller
-        for prefix, greedy in (("policy:", False), ("greedy:", True)):
-            if controller.startswith(prefix):
-                path = controller[len(prefix):]
-                try:
-                    with open(path, encoding="utf-8") as f:
-                        kwargs = {"policy_json": f.read(), "greedy": greedy}
-                except OSError as e:
-                    raise ValueError(f"cannot read policy {path}: {e}") from None
-                break
-        else:
-            kwargs = {"controller": controller}
+        kwargs = {"controller": controller}
     elif isinstance(controller, (Sequence, np.ndarray)):
         name = "table"
         arr = np.asarray(controller)
@@ -163,8 +155,8 @@ def run(
         episodes=_config.as_uint("episodes", episodes),
         seed=_config.as_uint("seed", seed),
         trace=want_trace,
+        world=world,
         **kwargs,
-        **world,
     )
     out = json.loads(text)
     if want_trace:
@@ -226,7 +218,7 @@ class VecEnv:
             digits=self.observation_format == "digits",
             global_reward=self.reward == "global",
             threads=_config.optional_bool("threads", threads),
-            **_config.world_of(config),
+            world=_config.world_of(config),
         )
         self.num_envs = self._core.num_envs
         self.num_modules = self._core.n

@@ -12,57 +12,30 @@ import operator
 import os
 from typing import Any, Dict, Iterable, List, Tuple
 
-#: The world keys of ``modlearn run`` (and every other command).
-WORLD_KEYS = ("motion", "modules", "turns", "order", "observation", "ground", "timing", "scenario")
+from ._modlearn import learn_options as _learn_options
+from ._modlearn import world_keys as _world_keys
 
-#: The learning keys of ``modlearn train``.
-LEARN_KEYS = (
-    "algo",
-    "alpha",
-    "tau",
-    "mask",
-    "epsilon",
-    "gamma",
-    "q_alpha",
-    "exploration",
-    "schedule",
-    "stage_budget",
-    "block",
-    "preset",
-    "baseline",
-    "alpha_decay",
-    "tau_start",
-    "tau_episodes",
-    "normalize",
-    "share_reward",
-    "share_params",
-    "stage_min_episodes",
-    "stage_end",
-    "stage_restart",
-    "last_stage",
-    "stage_soften",
-    "credit",
-    "tau_end",
-    "tau_end_start",
-    "tau_end_episodes",
-    "init",
-    "init_strength",
-    "baseline_scope",
-    "baseline_per",
-)
+#: The world keys of ``modlearn run`` (and every other command), from the
+#: Rust layer both front ends share: ``(key, kind, choices)``.
+_WORLD = tuple(_world_keys())
+WORLD_KEYS = tuple(k for k, _, _ in _WORLD)
 
-_STR_KEYS = {
-    "motion", "order", "observation", "ground", "timing", "algo", "mask", "exploration", "preset", "normalize",
-    "credit", "init", "stage_end", "stage_restart", "last_stage",
-    "baseline_scope", "baseline_per",
+#: Every learning option with a keyword argument, from the one place it is
+#: declared (``LearnConfig`` in the Rust crate ``modlearn-learn``):
+#: ``(keyword, TOML key, kind, choices, doc, default)``.
+LEARN_OPTIONS = tuple(_learn_options())
+
+#: The learning keys of ``modlearn train``: the options, and ``preset``.
+LEARN_KEYS = tuple(o[0] for o in LEARN_OPTIONS) + ("preset",)
+
+_STR_KEYS = {k for k, kind, _ in _WORLD if kind == "choice"} | {
+    o[0] for o in LEARN_OPTIONS if o[2] in ("choice", "str")
+} | {"preset"}
+_UINT_KEYS = {k for k, kind, _ in _WORLD if kind == "uint"} | {o[0] for o in LEARN_OPTIONS if o[2] == "uint"} | {
+    "episodes", "threads", "seed",
 }
-_UINT_KEYS = {
-    "modules", "turns", "stage_budget", "block", "episodes", "threads", "seed",
-    "alpha_decay", "tau_episodes", "share_reward", "tau_end_start", "tau_end_episodes", "stage_min_episodes",
-}
-_FLOAT_KEYS = {
-    "alpha", "tau", "epsilon", "gamma", "q_alpha", "baseline", "tau_start", "share_params", "tau_end", "init_strength", "stage_soften",
-}
+_FLOAT_KEYS = {o[0] for o in LEARN_OPTIONS if o[2] == "float"}
+_LIST_KEYS = {o[0] for o in LEARN_OPTIONS if o[2] == "uint_list"}
 _U64_MAX = 2**64 - 1
 _U32_MAX = 2**32 - 1
 # As the Rust core (src/limits.rs) and the CLI: each seed keeps its rewards and policy.
@@ -192,8 +165,8 @@ def typed(config: Dict[str, Any]) -> Dict[str, Any]:
             out[key] = as_float(key, value)
         elif key == "scenario":
             out[key] = scenario_source(value)
-        elif key == "schedule":
-            out[key] = uint_list("schedule", value)
+        elif key in _LIST_KEYS:
+            out[key] = uint_list(key, value)
         else:
             out[key] = value
     return out
@@ -251,4 +224,10 @@ def optional_bool(key: str, value: Any) -> bool:
 
 
 def world_of(config: Dict[str, Any]) -> Dict[str, Any]:
+    """The world keys of ``config``, checked and converted for the Rust core."""
     return typed({k: config[k] for k in WORLD_KEYS if k in config})
+
+
+def learn_of(config: Dict[str, Any]) -> Dict[str, Any]:
+    """The learning options of ``config`` (not ``preset``), checked and converted."""
+    return typed({o[0]: config[o[0]] for o in LEARN_OPTIONS if o[0] in config})

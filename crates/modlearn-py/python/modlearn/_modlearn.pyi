@@ -1,30 +1,20 @@
 """Type stubs of the compiled core ``modlearn._modlearn`` (see src/*.rs)."""
 
-from typing import List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
 
 _Scenario = Tuple[str, str]  # (name for messages, map text)
 _Cell = Tuple[int, int]
+#: World keyword arguments (the world keys of ``modlearn run``), checked by ``_config``.
+_World = Dict[str, Union[int, str, _Scenario]]
 
 class Episode:
     """One world stepped one module action at a time (the generator draws only
     the world's randomness, in run_episode's order)."""
 
-    def __init__(
-        self,
-        seed: int = 1,
-        record: bool = False,
-        modules: Optional[int] = None,
-        turns: Optional[int] = None,
-        motion: Optional[str] = None,
-        order: Optional[str] = None,
-        observation: Optional[str] = None,
-        ground: Optional[str] = None,
-        timing: Optional[str] = None,
-        scenario: Optional[_Scenario] = None,
-    ) -> None: ...
+    def __init__(self, seed: int = 1, record: bool = False, world: Optional[_World] = None, **world_keys: Any) -> None: ...
     def reset(self, seed: Optional[int] = None) -> None: ...
     def state_json(self) -> str:
         """The episode's state (settings, generator, actions) as JSON."""
@@ -92,14 +82,8 @@ class VecEnvCore:
         digits: bool = False,
         global_reward: bool = False,
         threads: bool = True,
-        modules: Optional[int] = None,
-        turns: Optional[int] = None,
-        motion: Optional[str] = None,
-        order: Optional[str] = None,
-        observation: Optional[str] = None,
-        ground: Optional[str] = None,
-        timing: Optional[str] = None,
-        scenario: Optional[_Scenario] = None,
+        world: Optional[_World] = None,
+        **world_keys: Any,
     ) -> None: ...
     def reset(self) -> object: ...
     def step(
@@ -134,71 +118,33 @@ def train(
     threads: int = 0,
     with_rewards: bool = False,
     with_policy: bool = False,
-    algo: Optional[str] = None,
-    alpha: Optional[float] = None,
-    tau: Optional[float] = None,
-    mask: Optional[str] = None,
-    epsilon: Optional[float] = None,
-    gamma: Optional[float] = None,
-    q_alpha: Optional[float] = None,
-    exploration: Optional[str] = None,
-    schedule: Optional[List[int]] = None,
-    stage_budget: Optional[int] = None,
-    block: Optional[int] = None,
     preset: Optional[str] = None,
-    baseline: Optional[float] = None,
-    alpha_decay: Optional[int] = None,
-    tau_start: Optional[float] = None,
-    tau_episodes: Optional[int] = None,
-    normalize: Optional[str] = None,
-    share_reward: Optional[int] = None,
-    share_params: Optional[float] = None,
-    stage_min_episodes: Optional[int] = None,
-    stage_end: Optional[str] = None,
-    stage_restart: Optional[str] = None,
-    last_stage: Optional[str] = None,
-    stage_soften: Optional[float] = None,
-    credit: Optional[str] = None,
-    tau_end: Optional[float] = None,
-    tau_end_start: Optional[int] = None,
-    tau_end_episodes: Optional[int] = None,
-    init: Optional[str] = None,
-    init_strength: Optional[float] = None,
-    init_policy_json: Optional[str] = None,
-    baseline_scope: Optional[str] = None,
-    baseline_per: Optional[str] = None,
-    modules: Optional[int] = None,
-    turns: Optional[int] = None,
-    motion: Optional[str] = None,
-    order: Optional[str] = None,
-    observation: Optional[str] = None,
-    ground: Optional[str] = None,
-    timing: Optional[str] = None,
-    scenario: Optional[_Scenario] = None,
+    learn: Optional[Dict[str, Any]] = None,
+    world: Optional[_World] = None,
     scenarios: Optional[List[_Scenario]] = None,
-    sizes: Optional[List[int]] = None,
-    sizes_text: Optional[str] = None,
+    sizes: Optional[str] = None,
 ) -> str:
-    """summary.json's text; ``scenarios`` and ``sizes`` / ``sizes_text``
-    (``"4..25"``) make a world family."""
+    """Trains as ``modlearn train``; returns summary.json's text. ``learn``:
+    the learning options by keyword (see :func:`learn_options`)."""
 
 def run(
     *,
     controller_name: str,
     controller: Optional[str] = None,
-    table: Optional[List[int]] = None,
-    policy_json: Optional[str] = None,
-    greedy: bool = False,
+    table: Optional[Sequence[int]] = None,
     episodes: int = 1000,
     seed: int = 1,
     trace: bool = False,
-    modules: Optional[int] = None,
-    turns: Optional[int] = None,
-    motion: Optional[str] = None,
-    order: Optional[str] = None,
-    observation: Optional[str] = None,
-    ground: Optional[str] = None,
-    timing: Optional[str] = None,
-    scenario: Optional[_Scenario] = None,
+    world: Optional[_World] = None,
 ) -> Tuple[str, Optional[str]]: ...
+
 def gait_table(name: str, motion: str = "free", observation: str = "binary") -> List[int]: ...
+
+def learn_options() -> List[Tuple[str, str, str, List[str], str, str]]:
+    """Every learning option with a keyword argument: ``(keyword, TOML key,
+    kind, choices, doc, default)``, from the Rust ``LearnConfig``."""
+
+def world_keys() -> List[Tuple[str, str, List[str]]]:
+    """Every world key: ``(key, kind, choices)``."""
+
+__version__: str

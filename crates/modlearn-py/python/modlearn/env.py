@@ -61,7 +61,7 @@ class _Common:
         record = _config.optional_bool("record", config.pop("record", False))
         self.render_scale = _config.as_uint("render_scale", config.pop("render_scale", 16), 256)
         seed = _config.seed_of(config)
-        self._core = Episode(seed=seed, record=record, **_config.world_of(config))
+        self._core = Episode(seed=seed, record=record, world=_config.world_of(config))
         core = self._core
         self.num_modules = n = core.n
         self.turns = core.turns

@@ -85,7 +85,7 @@ class ModuleSlots:
             digits=self.observation_format == "digits",
             global_reward=self.reward == "global",
             threads=self.threads,
-            **self._world,
+            world=self._world,
         )
 
     def _flat(self, obs: np.ndarray) -> np.ndarray:
