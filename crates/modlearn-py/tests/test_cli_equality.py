@@ -179,3 +179,24 @@ def test_a_family_summary_lists_its_worlds():
         modlearn.train("igaps", modules="3..4", episodes=10)
     with pytest.raises(ValueError, match="empty range"):
         modlearn.train(modules="5..3", episodes=10)
+
+
+def test_every_train_flag_is_a_keyword_argument(cli):
+    """The keyword arguments of modlearn.train are the flags of modlearn train
+    (both come from the options' one declaration): no flag without its keyword."""
+    import re
+
+    from modlearn import _config
+
+    flags = set(re.findall(r"^\s+(?:-\w, )?--([a-z][a-z0-9-]*)", cli("train", "--help"), flags=re.M))
+    # Flags of the command line's own business (files, folders, sharding, the bar), or spelled
+    # differently in Python (seed/seeds are parameters of train itself).
+    cli_only = {"config", "out", "resume", "shard", "quiet", "checkpoint-every", "max-memory", "help", "version",
+                "seed", "seeds", "threads", "episodes"}
+    keywords = set(_config.LEARN_KEYS) | set(_config.WORLD_KEYS)
+    missing = {f for f in flags - cli_only if f.replace("-", "_") not in keywords}
+    assert not missing, f"flags of `modlearn train` without a keyword argument: {sorted(missing)}"
+    extra = {k for k in keywords if k.replace("_", "-") not in flags}
+    assert not extra, f"keyword arguments without a flag: {sorted(extra)}"
+    # Every option's docs reach Python too.
+    assert all(doc for _, _, _, _, doc, _ in _config.LEARN_OPTIONS)
