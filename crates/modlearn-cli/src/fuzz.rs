@@ -75,6 +75,7 @@ pub fn scenario(data: &[u8]) {
             order: sc.order.unwrap_or_default(),
             turns: sc.turns.unwrap_or(50),
             timing: sc.timing.unwrap_or_default(),
+            ..WorldConfig::default()
         };
         if modlearn_run::check_world(&config, &sc.obstacles, &sc.modules).is_err() {
             continue;
@@ -269,7 +270,7 @@ pub fn world(data: &[u8]) {
         }
     }
     let turns = 1 + (b.next() % 8) as u32;
-    let config = WorldConfig { motion, observation, ground, order, turns, timing };
+    let config = WorldConfig { motion, observation, ground, order, turns, timing, ..WorldConfig::default() };
     let expected = expected_setup(&config, &obstacles, &shape);
     if expected.is_ok() && world_bytes(&config, &obstacles, &shape) > FUZZ_MEMORY {
         // Every front end refuses this world by its estimate (a robot far up

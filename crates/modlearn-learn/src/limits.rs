@@ -160,7 +160,7 @@ pub fn tables_of(algo: Algo, modules: usize) -> u64 {
 /// checkpoint with its JSON text.
 pub fn seed_footprint(spec: &WorldSpec, config: &LearnConfig, episodes: u64) -> Footprint {
     let n = spec.modules();
-    let rows = spec.config.observation.size() as u64;
+    let rows = spec.config.observation_size() as u64;
     let tables = tables_of(config.algo, n);
     let mut f = Footprint::default();
     // IGAPS builds every stage's world; the last is the largest.
@@ -199,7 +199,7 @@ pub fn seed_footprint(spec: &WorldSpec, config: &LearnConfig, episodes: u64) -> 
 /// An upper bound on what one finished seed keeps until the run's results
 /// are written: its reward history and its policy (with the policy's JSON text).
 pub fn result_footprint(spec: &WorldSpec, config: &LearnConfig, episodes: u64) -> Footprint {
-    let rows = spec.config.observation.size() as u64;
+    let rows = spec.config.observation_size() as u64;
     let tables = tables_of(config.algo, spec.modules());
     let mut f = Footprint::default();
     f.add(format!("the reward history of {episodes} episodes"), episodes.saturating_mul(REWARD_IN_TRAINER));
@@ -218,7 +218,7 @@ pub fn run_footprint(spec: &WorldSpec, config: &LearnConfig, episodes: u64, seed
     let mut f = Footprint::default();
     f.add_times(&seed_footprint(spec, config, episodes), workers, "");
     f.add_times(&result_footprint(spec, config, episodes), seeds as u64, "");
-    let rows = spec.config.observation.size() as u64;
+    let rows = spec.config.observation_size() as u64;
     let tables = tables_of(config.algo, spec.modules());
     f.add("one policy's JSON text", tables.saturating_mul(rows).saturating_mul(POLICY_TEXT_ROW));
     f

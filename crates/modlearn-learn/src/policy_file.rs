@@ -1,6 +1,6 @@
 //! Learned policies as data ([`PolicyFile`]) and back as controllers.
 
-use modlearn_sim::{Action, Controller, Decision, NUM_ACTIONS, ObservationMode, SimRng, World};
+use modlearn_sim::{Action, Controller, Decision, NUM_ACTIONS, ObservationMode, Sensors, SimRng, TaskKind, World};
 use serde::{Deserialize, Serialize};
 
 use crate::config::Algo;
@@ -60,6 +60,13 @@ pub struct PolicyFile {
     /// evaluation can default to it; absent in files of older versions.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub trained_in: Option<TrainedIn>,
+    /// The task it was trained for (SPEC v3 section 13; absent: locomotion).
+    #[serde(default, skip_serializing_if = "TaskKind::is_locomotion")]
+    pub task: TaskKind,
+    /// The sensors its observations carry (absent: none); they are part of
+    /// what an observation index means.
+    #[serde(default, skip_serializing_if = "Sensors::is_empty")]
+    pub sensors: Sensors,
 }
 
 /// The world settings a policy was trained in (and is evaluated in unless told otherwise).
@@ -98,12 +105,11 @@ impl PolicyFile {
                 self.format, self.version
             )));
         }
-        if self.obs_size != self.observation.size() {
+        let expected = self.observation.size() * self.sensors.values() as usize;
+        if self.obs_size != expected {
             return Err(bad(format!(
-                "obs_size {} does not match {} observations ({})",
-                self.obs_size,
-                self.observation,
-                self.observation.size()
+                "obs_size {} does not match {} observations with sensors {} ({expected})",
+                self.obs_size, self.observation, self.sensors
             )));
         }
         if !(self.tau > 0.0 && self.tau.is_finite()) {
@@ -147,12 +153,30 @@ impl PolicyFile {
         self.validate()?;
         let wmode = world.config().observation;
         if wmode != self.observation {
+            let hint = if self.observation == ObservationMode::Binary {
+                " (convert it with `modlearn policy convert --to ternary IN OUT`: the ternary policy acts the same)"
+            } else {
+                ""
+            };
             return Err(bad(format!(
-                "the policy is for {} observations ({} rows) but the world uses {} observations ({} rows)",
+                "the policy is for {} observations ({} rows) but the world uses {} observations ({} rows){hint}",
                 self.observation,
                 self.obs_size,
                 wmode,
                 wmode.size()
+            )));
+        }
+        let (task, sensors) = (world.config().task, world.config().sensors);
+        if sensors != self.sensors {
+            return Err(bad(format!(
+                "the policy was trained with sensors {} but the world's modules sense {sensors} (set --sensors {} to run it)",
+                self.sensors, self.sensors
+            )));
+        }
+        if task != self.task {
+            return Err(bad(format!(
+                "the policy was trained for the `{}` task but the world's task is `{task}` (set --task {} to run it)",
+                self.task, self.task
             )));
         }
         if self.per_module() && world.len() > self.tables.len() {

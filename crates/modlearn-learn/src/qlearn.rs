@@ -10,7 +10,7 @@ use crate::policy::{exp_nonpositive, pick_probabilities};
 struct Pending {
     observation: u32,
     action: u8,
-    x: i32,
+    x: i64,
 }
 
 /// Distributed Q-learning: module `m` keeps `Q_m[o][a]`. The reward of one
@@ -30,7 +30,8 @@ pub struct QLearning {
     tau: f64,
     mask: Mask,
     pending: Vec<Option<Pending>>,
-    start_x: Vec<i32>,
+    /// Each module's own score (`x` for locomotion) at the episode's start.
+    start_score: Vec<i64>,
 }
 
 impl QLearning {
@@ -43,7 +44,7 @@ impl QLearning {
     pub fn with_tables(tables: Vec<Vec<[f64; NUM_ACTIONS]>>, params: QParams, tau: f64, mask: Mask) -> QLearning {
         let visits = tables.iter().map(|t| vec![0; t.len()]).collect();
         let n = tables.len();
-        QLearning { tables, visits, params, tau, mask, pending: vec![None; n], start_x: vec![0; n] }
+        QLearning { tables, visits, params, tau, mask, pending: vec![None; n], start_score: vec![0; n] }
     }
 
     /// The Q tables, by module.
@@ -92,15 +93,16 @@ impl QLearning {
 
 impl Controller for QLearning {
     fn begin_episode(&mut self, world: &World) {
-        self.start_x.clear();
-        self.start_x.extend(world.positions().iter().map(|p| p.x));
+        self.start_score.clear();
+        self.start_score.extend((0..world.len() as u32).map(|m| world.module_score(modlearn_sim::ModuleId(m))));
         self.pending.iter_mut().for_each(|p| *p = None);
     }
 
     fn act(&mut self, decision: &mut Decision<'_>, rng: &mut SimRng) -> Action {
         let m = decision.module().index();
         let o = decision.observation().index();
-        let x = decision.position().x;
+        // The module's own score: `x` walking east (SPEC section 8), its task's otherwise.
+        let x = decision.module_score();
         let (alpha, gamma) = (self.params.alpha, self.params.gamma);
         if let Some(p) = self.pending[m] {
             let table = &mut self.tables[m];
@@ -124,7 +126,7 @@ impl Controller for QLearning {
         let alpha = self.params.alpha;
         for m in 0..self.tables.len() {
             if let Some(p) = self.pending[m].take() {
-                let x_end = self.start_x[m] + outcome.local_rewards[m];
+                let x_end = self.start_score[m] + outcome.local_rewards[m] as i64;
                 let r = (x_end - p.x) as f64;
                 let q = &mut self.tables[m][p.observation as usize][p.action as usize];
                 *q += alpha * (r - *q);

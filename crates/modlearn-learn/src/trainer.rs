@@ -157,7 +157,7 @@ impl Trainer {
         let n = spec.modules();
         config.validate(n, spec.config.turns)?;
         let params = config.convergence.resolve(spec.config.turns);
-        let obs = spec.config.observation.size();
+        let obs = spec.config.observation_size();
         let (world, learner, igaps) = match config.algo {
             Algo::Gaps => (spec.build(None)?, Learner::Gaps(new_gaps(obs, config)), None),
             Algo::Dgaps => (
@@ -426,7 +426,7 @@ impl Trainer {
             version: POLICY_VERSION,
             algo: self.config.algo,
             observation,
-            obs_size: observation.size(),
+            obs_size: self.spec.config.observation_size(),
             tau: self.current_tau(),
             mask: self.config.mask,
             kind,
@@ -440,6 +440,8 @@ impl Trainer {
                 turns: self.spec.config.turns,
                 timing: self.spec.config.timing,
             }),
+            task: self.spec.config.task,
+            sensors: self.spec.config.sensors,
         }
     }
 

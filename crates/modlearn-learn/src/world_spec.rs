@@ -2,7 +2,7 @@
 //! and start shape, as plain serde data (the trainer builds the world from
 //! it, IGAPS at other robot sizes).
 
-use modlearn_sim::{Pos, World, WorldConfig, default_shape};
+use modlearn_sim::{Pos, TaskCells, World, WorldConfig, default_shape};
 use serde::{Deserialize, Serialize};
 
 use crate::error::LearnError;
@@ -31,12 +31,21 @@ pub struct WorldSpec {
     pub obstacles: Vec<Pos>,
     /// The robot's start shape.
     pub shape: ShapeSpec,
+    /// The task's cells: the goal of `reach`, the targets of `shape` (absent
+    /// for `locomotion` and `tower`).
+    #[serde(default, skip_serializing_if = "TaskCells::is_empty")]
+    pub task_cells: TaskCells,
 }
 
 impl WorldSpec {
     /// The SPEC default world of `modules` modules, no obstacles, at the origin.
     pub fn default_with(config: WorldConfig, modules: usize) -> WorldSpec {
-        WorldSpec { config, obstacles: Vec::new(), shape: ShapeSpec::Default { modules, origin: Pos::new(0, 0) } }
+        WorldSpec {
+            config,
+            obstacles: Vec::new(),
+            shape: ShapeSpec::Default { modules, origin: Pos::new(0, 0) },
+            task_cells: TaskCells::none(),
+        }
     }
 
     /// The robot's size `N`.
@@ -71,6 +80,6 @@ impl WorldSpec {
 
     /// Builds the world, optionally with another robot size (see [`WorldSpec::cells`]).
     pub fn build(&self, modules_override: Option<usize>) -> Result<World, LearnError> {
-        Ok(World::new(self.config, &self.obstacles, &self.cells(modules_override))?)
+        Ok(World::with_task(self.config, &self.obstacles, &self.task_cells, &self.cells(modules_override))?)
     }
 }

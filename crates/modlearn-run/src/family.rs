@@ -38,6 +38,7 @@ impl Member {
             } else {
                 ShapeSpec::Cells(r.shape.clone())
             },
+            task_cells: r.cells.clone(),
         }
     }
 

@@ -6,8 +6,8 @@
 use anyhow::{Context, Result};
 use clap::Args;
 use modlearn_sim::{
-    DEFAULT_TURNS, DecisionTiming, GroundMode, ModuleOrder, MotionModel, ObservationMode, Pos, Scenario, World,
-    WorldConfig, default_shape,
+    DEFAULT_TURNS, DecisionTiming, GroundMode, ModuleOrder, MotionModel, ObservationMode, Pos, Scenario, Sensors,
+    TaskCells, TaskKind, World, WorldConfig, default_shape,
 };
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize, Serializer};
@@ -68,6 +68,34 @@ pub struct WorldOptions {
     #[arg(long, value_name = "FILE|DIR")]
     #[serde(with = "one_or_many", skip_serializing_if = "Vec::is_empty")]
     pub scenario: Vec<PathBuf>,
+    /// Task (SPEC v3 section 13; docs/tasks.md): locomotion (walk east, the
+    /// paper's), tower (build up: R = H(T) − H(0)), reach (a module on the
+    /// goal cell, `*` in the map or --goal; the episode ends there) or shape
+    /// (every module on a target cell, `+`/`@` in the map; the episode ends
+    /// there) [default: the scenario's `task`; reach if its map has a goal,
+    /// shape if it has targets; else locomotion]
+    #[arg(long)]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub task: Option<TaskKind>,
+    /// Sensors, folded into the observation in the order listed: gradient8
+    /// (the neighbour, of 8, where the task's field is lowest, or here: ×9
+    /// observations), gradient4 (of the 4 edge neighbours: ×5), target (which
+    /// of the 8 neighbours and the own cell are target cells; shape only:
+    /// ×512); e.g. `gradient8` or `target,gradient8` [default: none, or the scenario's]
+    #[arg(long, value_name = "LIST")]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensors: Option<Sensors>,
+    /// The goal cell of the reach task, `X,Y` (in place of a map's `*`)
+    #[arg(long, value_name = "X,Y", value_parser = parse_cell, allow_hyphen_values = true)]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub goal: Option<Pos>,
+}
+
+/// Parses a cell `X,Y`.
+pub fn parse_cell(s: &str) -> Result<Pos, String> {
+    let bad = || format!("`{s}` is not a cell (write X,Y, e.g. 12,0)");
+    let (x, y) = s.split_once(',').ok_or_else(bad)?;
+    Ok(Pos::new(x.trim().parse().map_err(|_| bad())?, y.trim().parse().map_err(|_| bad())?))
 }
 
 /// What kind of value a world option takes (for the Python package's checks).
@@ -79,6 +107,8 @@ pub enum WorldKey {
     Choice(&'static [&'static str]),
     /// A scenario: a path, or (Python) the map's text.
     Scenario,
+    /// Text in the flag's syntax (`gradient8,target`; `12,0`).
+    Text,
 }
 
 impl WorldOptions {
@@ -92,6 +122,9 @@ impl WorldOptions {
         ("ground", WorldKey::Choice(GroundMode::NAMES)),
         ("timing", WorldKey::Choice(DecisionTiming::NAMES)),
         ("scenario", WorldKey::Scenario),
+        ("task", WorldKey::Choice(TaskKind::NAMES)),
+        ("sensors", WorldKey::Text),
+        ("goal", WorldKey::Text),
     ];
 
     /// Sets one option from its text, as the flag would take it (`modules`
@@ -112,6 +145,9 @@ impl WorldOptions {
             "ground" => self.ground = named(text)?,
             "timing" => self.timing = named(text)?,
             "scenario" => self.scenario.push(PathBuf::from(text)),
+            "task" => self.task = named(text)?,
+            "sensors" => self.sensors = named(text)?,
+            "goal" => self.goal = Some(parse_cell(text).map_err(anyhow::Error::msg)?),
             _ => anyhow::bail!("unknown world option `{key}`"),
         }
         Ok(())
@@ -130,12 +166,17 @@ impl WorldOptions {
             ground: self.ground.or(under.ground),
             timing: self.timing.or(under.timing),
             scenario: if self.scenario.is_empty() { under.scenario.clone() } else { self.scenario.clone() },
+            task: self.task.or(under.task),
+            sensors: self.sensors.or(under.sensors),
+            goal: self.goal.or(under.goal),
         }
     }
 
     /// The options of a resolved world with every setting explicit (for a
     /// run's written config).
     pub fn explicit(config: &WorldConfig, modules: Option<Sizes>, scenario: Vec<PathBuf>) -> WorldOptions {
+        // The task and sensors only when they are not the defaults, so that
+        // a locomotion run's config.toml keeps its bytes.
         WorldOptions {
             modules,
             turns: Some(config.turns),
@@ -145,6 +186,9 @@ impl WorldOptions {
             ground: Some(config.ground),
             timing: Some(config.timing),
             scenario,
+            task: (!config.task.is_locomotion()).then_some(config.task),
+            sensors: (!config.sensors.is_empty()).then_some(config.sensors),
+            goal: None,
         }
     }
 }
@@ -207,13 +251,15 @@ pub fn read_scenario(path: &Path) -> Result<Scenario> {
     ScenarioSource::read(path)?.parse()
 }
 
-/// A resolved world: its settings, obstacles and start cells.
+/// A resolved world: its settings, obstacles, task cells and start cells.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ResolvedWorld {
     /// The settings.
     pub config: WorldConfig,
     /// The obstacles.
     pub obstacles: Vec<Pos>,
+    /// The task's cells (goal, targets).
+    pub cells: TaskCells,
     /// The robot's start cells.
     pub shape: Vec<Pos>,
 }
@@ -222,7 +268,8 @@ impl ResolvedWorld {
     /// Builds it, within the caps and the memory limit.
     pub fn world(&self) -> Result<World> {
         check_world(&self.config, &self.obstacles, &self.shape)?;
-        World::new(self.config, &self.obstacles, &self.shape).context("the start configuration is impossible")
+        World::with_task(self.config, &self.obstacles, &self.cells, &self.shape)
+            .context("the start configuration is impossible")
     }
 }
 
@@ -272,6 +319,18 @@ impl WorldOptions {
         let observation = observation
             .or(sc.and_then(|s| s.observation))
             .unwrap_or(ObservationMode::default_for(!obstacles.is_empty()));
+        let mut cells = TaskCells {
+            goal: self.goal.or(sc.and_then(|s| s.goal)),
+            targets: sc.map(|s| s.targets.clone()).unwrap_or_default(),
+        };
+        // A map with a goal is a reach course, one with targets a shape to form.
+        let inferred = if cells.goal.is_some() {
+            TaskKind::Reach
+        } else if !cells.targets.is_empty() {
+            TaskKind::Shape
+        } else {
+            TaskKind::Locomotion
+        };
         let config = WorldConfig {
             motion,
             observation,
@@ -279,7 +338,16 @@ impl WorldOptions {
             order: self.order.or(sc.and_then(|s| s.order)).unwrap_or_default(),
             turns: self.turns.or(sc.and_then(|s| s.turns)).unwrap_or(DEFAULT_TURNS),
             timing: self.timing.or(sc.and_then(|s| s.timing)).unwrap_or_default(),
+            task: self.task.or(sc.and_then(|s| s.task)).unwrap_or(inferred),
+            sensors: self.sensors.or(sc.and_then(|s| s.sensors)).unwrap_or_default(),
         };
+        // Cells the task does not use are left out (a reach course run for locomotion).
+        if config.task != TaskKind::Reach {
+            cells.goal = None;
+        }
+        if config.task != TaskKind::Shape {
+            cells.targets.clear();
+        }
         anyhow::ensure!(config.turns > 0, "the number of turns must be at least 1");
         let shape = match (modules, sc) {
             (Some(n), _) => {
@@ -301,7 +369,12 @@ impl WorldOptions {
             }
             (None, None) => default_shape(9, Pos::new(0, 0)),
         };
-        Ok(ResolvedWorld { config, obstacles, shape })
+        match sc {
+            Some(s) => s.check_task(&config, &cells, shape.len())?,
+            None => modlearn_sim::check_task(&config, &cells, &obstacles, shape.len())
+                .map_err(|e| anyhow::anyhow!("{}", e.message))?,
+        }
+        Ok(ResolvedWorld { config, obstacles, cells, shape })
     }
 }
 
@@ -412,6 +485,9 @@ mod tests {
                 "observation" => "ternary",
                 "ground" => "hidden",
                 "timing" => "turn-start",
+                "task" => "reach",
+                "sensors" => "gradient8",
+                "goal" => "3,1",
                 _ => unreachable!(),
             };
             all.set(k, text).unwrap();

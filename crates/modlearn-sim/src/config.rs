@@ -151,6 +151,8 @@ impl DecisionTiming {
     }
 }
 
+use crate::task::{Sensors, TaskKind};
+
 /// The SPEC default episode length `T`.
 pub const DEFAULT_TURNS: u32 = 50;
 
@@ -171,6 +173,20 @@ pub struct WorldConfig {
     /// When modules observe and choose within a turn.
     #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "DecisionTiming::is_sequential"))]
     pub timing: DecisionTiming,
+    /// What the robot is rewarded for (SPEC v3 section 13).
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "TaskKind::is_locomotion"))]
+    pub task: TaskKind,
+    /// What a module senses beyond its neighbours, folded into its observation.
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Sensors::is_empty"))]
+    pub sensors: Sensors,
+}
+
+impl WorldConfig {
+    /// The number of distinct observations: the neighbours' (256 binary,
+    /// 6561 ternary) times the sensors' values (SPEC v3 section 13).
+    pub fn observation_size(&self) -> usize {
+        self.observation.size() * self.sensors.values() as usize
+    }
 }
 
 impl Default for WorldConfig {
@@ -182,6 +198,8 @@ impl Default for WorldConfig {
             order: ModuleOrder::Random,
             turns: DEFAULT_TURNS,
             timing: DecisionTiming::Sequential,
+            task: TaskKind::Locomotion,
+            sensors: Sensors::NONE,
         }
     }
 }

@@ -4,7 +4,8 @@
 use crate::config::{DecisionTiming, ModuleOrder};
 use crate::geometry::{Action, ActionSet, Pos};
 use crate::random::{SimRng, below};
-use crate::world::{ModuleId, MoveOutcome, Observation, RingRead, World};
+use crate::task::TaskKind;
+use crate::world::{EpisodeBuffers, ModuleId, MoveOutcome, Observation, RingRead, World};
 
 /// What a controller sees when it is asked for a module's action.
 pub struct Decision<'a> {
@@ -78,17 +79,26 @@ impl Decision<'_> {
     pub fn world(&self) -> &World {
         self.world
     }
+
+    /// The acting module's own running score (`x` for `locomotion`; see
+    /// [`World::module_score`]), from which its local reward is measured.
+    #[inline]
+    pub fn module_score(&self) -> i64 {
+        self.world.module_score(self.module)
+    }
 }
 
 /// The end of an episode, as told to controllers and observers.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EpisodeOutcome<'a> {
-    /// Global reward `R = X(T) − X(0)`.
+    /// Global reward `R` (for `locomotion`, `X(T) − X(0)`; SPEC v3 section 13 for the others).
     pub reward: f64,
-    /// Local rewards `R_m = x_m(T) − x_m(0)`, by module id.
+    /// Local rewards `R_m` (for `locomotion`, `x_m(T) − x_m(0)`), by module id.
     pub local_rewards: &'a [i32],
     /// The episode's length `T`.
     pub turns: u32,
+    /// Whether the task succeeded (`None` for tasks without a success).
+    pub success: Option<bool>,
 }
 
 impl EpisodeOutcome<'_> {
@@ -192,10 +202,16 @@ impl<O: Observer + ?Sized> Observer for &mut O {
 /// The result of one episode.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EpisodeSummary {
-    /// Global reward `R = X(T) − X(0)`.
+    /// Global reward `R` (for `locomotion`, `X(T) − X(0)`).
     pub reward: f64,
     /// `T`.
     pub turns: u32,
+    /// Whether the task succeeded (`None` for tasks without a success).
+    pub success: Option<bool>,
+    /// The turn (from 0) of the action that made the task succeed.
+    pub success_turn: Option<u32>,
+    /// Moves executed in the episode (counted for tasks other than `locomotion`).
+    pub moves: Option<u64>,
 }
 
 impl EpisodeSummary {
@@ -230,50 +246,108 @@ impl World {
         if self.config().timing == DecisionTiming::TurnStart {
             return self.run_turn_start_from_current(controller, rng, observer);
         }
+        // The loop comes in two copies: the paper's world (no task but
+        // locomotion, no sensors) asks nothing of the task per action.
+        if self.task_is_plain() {
+            self.run_sequential::<false, C, O>(controller, rng, observer)
+        } else {
+            self.run_sequential::<true, C, O>(controller, rng, observer)
+        }
+    }
+
+    /// The sequential episode loop; `TASK`: whether the world's task or
+    /// sensors need asking (false for plain locomotion).
+    fn run_sequential<const TASK: bool, C, O>(
+        &mut self,
+        controller: &mut C,
+        rng: &mut SimRng,
+        observer: &mut O,
+    ) -> EpisodeSummary
+    where
+        C: Controller + ?Sized,
+        O: Observer + ?Sized,
+    {
         let n = self.len();
         let turns = self.config().turns;
         let order_mode = self.config().order;
         let mut buf = std::mem::take(self.buffers_mut());
         buf.order.clear();
         buf.order.extend(0..n as u32);
-        buf.start_x.clear();
-        buf.start_x.extend(self.positions().iter().map(|p| p.x));
-        let start_sum: i64 = buf.start_x.iter().map(|&x| x as i64).sum();
+        let start = self.begin_scores(&mut buf);
         if order_mode == ModuleOrder::PerEpisode {
             shuffle(&mut buf.order, rng);
         }
         controller.begin_episode(self);
         observer.episode_start(self);
-        for turn in 0..turns {
+        let mut success_turn = None;
+        let ends = TASK && self.config().task.has_success();
+        'episode: for turn in 0..turns {
             if order_mode == ModuleOrder::Random {
                 shuffle(&mut buf.order, rng);
             }
             for &id in &buf.order {
                 let module = ModuleId(id);
-                let (observation, ring) = self.observe_with_code(module);
+                let (observation, ring) = self.observe_for::<TASK>(module);
                 let mut decision = Decision { world: self, module, observation, turn, ring, legal: None };
                 let action = controller.act(&mut decision, rng);
                 // The controller cannot change the cells (see `try_move_with_code`),
                 // so the ring read for the observation is still the mover's
                 // ring, and legal actions it asked for are still legal.
                 let outcome = match decision.legal {
-                    None => self.try_move_with_code(module, action, ring),
-                    Some(legal) => self.apply_decided(module, action, ring, legal.contains(action)),
+                    None => self.try_move_with_code::<TASK>(module, action, ring),
+                    Some(legal) => self.apply_decided::<TASK>(module, action, ring, legal.contains(action)),
                 };
                 observer.action(self, &ActionEvent { turn, module, observation, action, outcome });
+                if ends && self.task_succeeded() {
+                    success_turn = Some(turn);
+                    break 'episode;
+                }
             }
         }
-        buf.local.clear();
-        buf.local.extend(self.positions().iter().zip(&buf.start_x).map(|(p, &x0)| p.x - x0));
-        let reward = (self.sum_x() - start_sum) as f64 / n as f64;
+        let (reward, success) = self.end_scores(&mut buf, start, success_turn);
         // Put the buffers back before the end callbacks, so that an observer
         // reading `world.local_rewards()` in `episode_end` sees this episode's
         // rewards (it used to see an empty slice).
         *self.buffers_mut() = buf;
-        let outcome = EpisodeOutcome { reward, local_rewards: self.local_rewards(), turns };
+        let outcome = EpisodeOutcome { reward, local_rewards: self.local_rewards(), turns, success };
         controller.end_episode(&outcome);
         observer.episode_end(self, &outcome);
-        EpisodeSummary { reward, turns }
+        EpisodeSummary { reward, turns, success, success_turn, moves: self.moves() }
+    }
+
+    /// Records the scores an episode's rewards are measured from (the task's
+    /// and each module's) and starts its count of moves.
+    pub(crate) fn begin_scores(&mut self, buf: &mut EpisodeBuffers) -> i64 {
+        self.reset_moves();
+        buf.start_x.clear();
+        buf.start_x.extend(self.positions().iter().map(|p| p.x));
+        if self.config().task == TaskKind::Locomotion {
+            return buf.start_x.iter().map(|&x| x as i64).sum();
+        }
+        buf.start_scores.clear();
+        buf.start_scores.extend((0..self.len() as u32).map(|m| self.module_score(ModuleId(m))));
+        self.task_score()
+    }
+
+    /// The episode's rewards (SPEC v3 section 13) from the scores recorded by
+    /// [`World::begin_scores`], into `buf.local`; returns `R` and the success.
+    pub(crate) fn end_scores(
+        &mut self,
+        buf: &mut EpisodeBuffers,
+        start: i64,
+        success_turn: Option<u32>,
+    ) -> (f64, Option<bool>) {
+        let task = self.config().task;
+        buf.local.clear();
+        if task == TaskKind::Locomotion {
+            buf.local.extend(self.positions().iter().zip(&buf.start_x).map(|(p, &x0)| p.x - x0));
+            return ((self.sum_x() - start) as f64 / self.len() as f64, None);
+        }
+        buf.local.extend((0..self.len()).map(|m| (self.module_score(ModuleId(m as u32)) - buf.start_scores[m]) as i32));
+        let turns = self.config().turns as f64;
+        let bonus = success_turn.map_or(0.0, |t| (turns - t as f64) / turns);
+        let reward = (self.task_score() - start) as f64 + bonus;
+        (reward, task.has_success().then_some(success_turn.is_some()))
     }
 
     /// The local rewards `R_m` of the last episode, by module id.

@@ -147,6 +147,19 @@ impl Lattice {
         (p.y - Y0) as usize * self.width + (p.x - self.x0) as usize
     }
 
+    /// The window's cell index of `p`, if it lies inside the window.
+    pub(crate) fn try_index(&self, p: Pos) -> Option<usize> {
+        self.in_window(p).then(|| self.index(p))
+    }
+
+    /// The index of the window cell nearest `p` that is not on the window's
+    /// outer border (so that its ring is inside the window).
+    pub(crate) fn clamp_index(&self, p: Pos) -> usize {
+        let col = (p.x - self.x0).clamp(1, self.width as i32 - 2) as usize;
+        let row = (p.y - Y0).clamp(1, self.height as i32 - 2) as usize;
+        row * self.width + col
+    }
+
     fn in_window(&self, p: Pos) -> bool {
         p.y >= Y0 && p.x >= self.x0 && ((p.x - self.x0) as usize) < self.width && ((p.y - Y0) as usize) < self.height
     }

@@ -34,6 +34,7 @@ mod rules;
 mod scenario;
 mod shape;
 mod stepper;
+mod task;
 mod trace;
 mod turn_start;
 mod world;
@@ -55,6 +56,7 @@ pub use rule_table::{RuleTable, observation_picture};
 pub use scenario::{Scenario, ScenarioError, ScenarioProblem};
 pub use shape::{default_dimensions, default_shape};
 pub use stepper::Stepper;
+pub use task::{EDGE_DIRECTIONS, HERE4, HERE8, SensorKind, Sensors, TaskCells, TaskKind, TaskProblem, check_task};
 pub use trace::{TraceWriter, header_line, json_number};
 pub use world::{LegalityStats, ModuleId, MoveOutcome, Observation, World};
 
@@ -113,6 +115,9 @@ pub enum SetupError {
     /// `reset_to` was given cells that are not the start shape's.
     #[error("the cells given are not the world's start shape")]
     NotStartShape,
+    /// The task's cells do not fit the task (SPEC v3 section 13).
+    #[error("{0}")]
+    Task(String),
 }
 
 /// The name of a model's connectivity, for messages.

@@ -11,17 +11,21 @@
 //! ooo...#..
 //! ```
 //!
-//! `o` is a module, `#` an obstacle, `.` empty; the last map line stands on the
-//! ground (`y = 0`) and its first column is `x = 0`. Lines starting with `//`
-//! are comments, and a line of `=` (the ground, as pictures draw it) is skipped. Header keys: `motion`, `turns`, `observation`, `ground`,
-//! `order`, `timing`, and `modules = N` (with optional `start = X`), which places the
-//! default start shape of `N` modules with its bottom-left cell at `(X, 0)`
-//! instead of drawing the robot, so one obstacle course serves every size.
+//! `o` is a module, `#` an obstacle, `.` empty, and for the tasks of SPEC v3
+//! section 13 `*` the goal cell, `+` a target cell and `@` a module standing
+//! on a target cell; the last map line stands on the ground (`y = 0`) and its
+//! first column is `x = 0`. Lines starting with `//` are comments, and a line
+//! of `=` (the ground, as pictures draw it) is skipped. Header keys: `motion`,
+//! `turns`, `observation`, `ground`, `order`, `timing`, `task`, `sensors`,
+//! and `modules = N` (with optional `start = X`), which places the default
+//! start shape of `N` modules with its bottom-left cell at `(X, 0)` instead
+//! of drawing the robot, so one obstacle course serves every size.
 
 use crate::config::{DecisionTiming, GroundMode, ModuleOrder, MotionModel, ObservationMode, UnknownValue};
 use crate::geometry::Pos;
 use crate::limits;
 use crate::shape::default_shape;
+use crate::task::{Sensors, TaskKind};
 use std::fmt;
 
 /// A parsed scenario. Settings it leaves out are `None` (the caller's defaults apply).
@@ -43,6 +47,14 @@ pub struct Scenario {
     pub order: Option<ModuleOrder>,
     /// `timing = sequential|turn-start`.
     pub timing: Option<DecisionTiming>,
+    /// `task = locomotion|tower|reach|shape`.
+    pub task: Option<TaskKind>,
+    /// `sensors = gradient8,target` (a list).
+    pub sensors: Option<Sensors>,
+    /// The goal cell (`*`).
+    pub goal: Option<Pos>,
+    /// The target cells (`+`, and `@` under a module), sorted.
+    pub targets: Vec<Pos>,
     /// Where each module and obstacle was written, for error messages.
     origins: Origins,
 }
@@ -59,8 +71,12 @@ struct Origins {
 /// Why a scenario was refused.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum ScenarioProblem {
-    /// A map character other than `o`, `#`, `.`.
+    /// A map character other than `o`, `#`, `.`, `*`, `+`, `@`.
     UnknownCharacter(char),
+    /// A second goal cell.
+    TwoGoals,
+    /// The task's cells do not fit the task (its message says how).
+    BadTask(String),
     /// The map has no module and no `modules = N` header.
     NoModules,
     /// A map row of a different width than the first.
@@ -97,8 +113,13 @@ impl fmt::Display for ScenarioProblem {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ScenarioProblem::UnknownCharacter(c) => {
-                write!(f, "unknown character {c:?} (a map uses `o` module, `#` obstacle, `.` empty)")
+                write!(
+                    f,
+                    "unknown character {c:?} (a map uses `o` module, `#` obstacle, `.` empty, `*` goal, `+` target, `@` module on a target)"
+                )
             }
+            ScenarioProblem::TwoGoals => write!(f, "a second goal `*`: a `reach` world has one goal cell"),
+            ScenarioProblem::BadTask(msg) => f.write_str(msg),
             ScenarioProblem::NoModules => write!(f, "no modules: draw some `o` or give `modules = N`"),
             ScenarioProblem::RaggedRow { width, expected } => {
                 write!(f, "ragged map: this row has {width} cells, the first row has {expected}")
@@ -106,7 +127,7 @@ impl fmt::Display for ScenarioProblem {
             ScenarioProblem::UnknownKey(k) => {
                 write!(
                     f,
-                    "unknown key `{k}` (known: motion, turns, observation, ground, order, timing, modules, start)"
+                    "unknown key `{k}` (known: motion, turns, observation, ground, order, timing, task, sensors, modules, start)"
                 )
             }
             ScenarioProblem::BadValue(msg) => f.write_str(msg),
@@ -187,6 +208,8 @@ impl Scenario {
                     "ground" => sc.ground = Some(value.parse().map_err(unknown)?),
                     "order" => sc.order = Some(value.parse().map_err(unknown)?),
                     "timing" => sc.timing = Some(value.parse().map_err(unknown)?),
+                    "task" => sc.task = Some(value.parse().map_err(unknown)?),
+                    "sensors" => sc.sensors = Some(value.parse().map_err(unknown)?),
                     "turns" => {
                         let t: u32 = value
                             .parse()
@@ -243,11 +266,23 @@ impl Scenario {
                     'o' => sc.modules.push(p),
                     '#' => sc.obstacles.push(p),
                     '.' => {}
+                    '+' => sc.targets.push(p),
+                    '@' => {
+                        sc.modules.push(p);
+                        sc.targets.push(p);
+                    }
+                    '*' => {
+                        if sc.goal.is_some() {
+                            return Err(err(lineno, col + 1, ScenarioProblem::TwoGoals));
+                        }
+                        sc.goal = Some(p);
+                    }
                     c => return Err(err(lineno, col + 1, ScenarioProblem::UnknownCharacter(c))),
                 }
             }
         }
         sc.origins.row_lines = rows.iter().rev().map(|r| r.0).collect();
+        sc.targets.sort();
         if let Some((n, lineno, col)) = modules_n {
             if !sc.modules.is_empty() {
                 return Err(err(lineno, col, ScenarioProblem::TwoRobots));
@@ -294,6 +329,28 @@ impl Scenario {
             line,
             column,
             problem: ScenarioProblem::Disconnected { motion, pieces: pieces.len() },
+        })
+    }
+
+    /// Checks the task's cells against the task (see [`crate::check_task`]),
+    /// naming the map cell a problem is about.
+    pub fn check_task(
+        &self,
+        config: &crate::WorldConfig,
+        cells: &crate::TaskCells,
+        modules: usize,
+    ) -> Result<(), ScenarioError> {
+        crate::task::check_task(config, cells, &self.obstacles, modules).map_err(|e| {
+            let (line, column) = match e.cell {
+                Some(p) if p.y >= 0 && (p.y as usize) < self.origins.row_lines.len() => self.locate(p),
+                _ => (self.origins.row_lines.last().copied().unwrap_or(1), 1),
+            };
+            ScenarioError {
+                name: self.origins.name.clone(),
+                line,
+                column,
+                problem: ScenarioProblem::BadTask(e.message),
+            }
         })
     }
 

@@ -13,6 +13,7 @@ use crate::config::ModuleOrder;
 use crate::episode::{ActionEvent, EpisodeOutcome};
 use crate::geometry::{Action, ActionSet};
 use crate::random::{SimRng, below};
+use crate::task::TaskKind;
 use crate::world::{ModuleId, Observation, World};
 
 /// An episode stepped one module action at a time (SPEC section 6).
@@ -42,6 +43,11 @@ pub struct Stepper {
     local: Vec<i32>,
     /// The observations at the start of a `step_turn`, by id.
     seen: Vec<Observation>,
+    /// Tasks but `locomotion`: the task's and each module's score at the start.
+    start_score: i64,
+    start_scores: Vec<i64>,
+    /// The turn of the action that made the task succeed.
+    success_turn: Option<u32>,
 }
 
 impl Stepper {
@@ -59,6 +65,27 @@ impl Stepper {
             slot: 0,
             local: vec![0; n],
             seen: Vec::with_capacity(n),
+            start_score: 0,
+            start_scores: Vec::new(),
+            success_turn: None,
+        }
+    }
+
+    /// Whether the world's task is not `locomotion` (its rewards are scores).
+    fn scored(&self) -> bool {
+        self.world.config().task != TaskKind::Locomotion
+    }
+
+    /// After an action: the local rewards of a scored task, and its success.
+    fn after_action(&mut self, turn: u32) {
+        if !self.scored() {
+            return;
+        }
+        for m in 0..self.local.len() {
+            self.local[m] = (self.world.module_score(ModuleId(m as u32)) - self.start_scores[m]) as i32;
+        }
+        if self.success_turn.is_none() && self.world.task_succeeded() {
+            self.success_turn = Some(turn);
         }
     }
 
@@ -79,6 +106,12 @@ impl Stepper {
         self.start_x.extend(self.world.positions().iter().map(|p| p.x));
         self.start_sum = self.start_x.iter().map(|&x| x as i64).sum();
         self.local.iter_mut().for_each(|r| *r = 0);
+        self.world.reset_moves();
+        self.success_turn = None;
+        if self.scored() {
+            self.start_score = self.world.task_score();
+            self.start_scores = (0..n as u32).map(|m| self.world.module_score(ModuleId(m))).collect();
+        }
         let mode = self.world.config().order;
         if mode == ModuleOrder::PerEpisode {
             shuffle(&mut self.order, rng);
@@ -106,10 +139,15 @@ impl Stepper {
         (!self.is_done()).then(|| ModuleId(self.order[self.slot]))
     }
 
-    /// Whether the episode is over.
+    /// Whether the episode is over: all `T` turns done, or the task succeeded.
     #[inline]
     pub fn is_done(&self) -> bool {
-        self.turn >= self.world.config().turns
+        self.turn >= self.world.config().turns || self.success_turn.is_some()
+    }
+
+    /// The turn (from 0) of the action that made the task succeed, if it did.
+    pub fn success_turn(&self) -> Option<u32> {
+        self.success_turn
     }
 
     /// The current turn, from 0 (`T` once done).
@@ -158,6 +196,7 @@ impl Stepper {
         let outcome = self.world.try_move(module, action);
         let event = ActionEvent { turn: self.turn, module, observation, action, outcome };
         self.local[module.index()] += outcome.to.x - outcome.from.x;
+        self.after_action(event.turn);
         self.advance(rng);
         Some(event)
     }
@@ -203,25 +242,45 @@ impl Stepper {
             let event =
                 ActionEvent { turn: self.turn, module, observation: self.seen[module.index()], action, outcome };
             self.local[module.index()] += outcome.to.x - outcome.from.x;
+            self.after_action(event.turn);
             self.advance(rng);
             each(&self.world, &event);
+            if self.success_turn.is_some() {
+                break;
+            }
         }
         true
     }
 
-    /// The global reward so far, `X(now) − X(0)`.
+    /// The global reward so far: `X(now) − X(0)` for `locomotion`, the
+    /// task's score's change (and its success bonus) for the others.
     pub fn reward(&self) -> f64 {
-        (self.world.sum_x() - self.start_sum) as f64 / self.world.len().max(1) as f64
+        if !self.scored() {
+            return (self.world.sum_x() - self.start_sum) as f64 / self.world.len().max(1) as f64;
+        }
+        let turns = self.world.config().turns as f64;
+        let bonus = self.success_turn.map_or(0.0, |t| (turns - t as f64) / turns);
+        (self.world.task_score() - self.start_score) as f64 + bonus
     }
 
-    /// The local rewards so far, `x_m(now) − x_m(0)`, by module id.
+    /// The local rewards so far (`x_m(now) − x_m(0)` for `locomotion`), by module id.
     pub fn local_rewards(&self) -> &[i32] {
         &self.local
     }
 
+    /// Whether the task succeeded (`None` for tasks without a success).
+    pub fn success(&self) -> Option<bool> {
+        self.world.config().task.has_success().then_some(self.success_turn.is_some())
+    }
+
     /// The episode's outcome so far (final once [`Stepper::is_done`]).
     pub fn outcome(&self) -> EpisodeOutcome<'_> {
-        EpisodeOutcome { reward: self.reward(), local_rewards: &self.local, turns: self.world.config().turns }
+        EpisodeOutcome {
+            reward: self.reward(),
+            local_rewards: &self.local,
+            turns: self.world.config().turns,
+            success: self.success(),
+        }
     }
 }
 
@@ -272,7 +331,12 @@ mod tests {
             tw.action(st.world(), &e);
         }
         let local = st.local_rewards().to_vec();
-        let outcome = EpisodeOutcome { reward: st.reward(), local_rewards: &local, turns: st.world().config().turns };
+        let outcome = EpisodeOutcome {
+            reward: st.reward(),
+            local_rewards: &local,
+            turns: st.world().config().turns,
+            success: st.success(),
+        };
         tw.episode_end(st.world(), &outcome);
         String::from_utf8(tw.finish().expect("trace")).expect("utf-8")
     }

@@ -67,6 +67,26 @@ pub fn header_line(world: &World) -> String {
     if !c.timing.is_sequential() {
         let _ = write!(s, "\"timing\":\"{}\",", c.timing);
     }
+    // Likewise the task (SPEC v3 section 13): written only when not locomotion.
+    if !c.task.is_locomotion() {
+        let _ = write!(s, "\"task\":\"{}\",", c.task);
+    }
+    if !c.sensors.is_empty() {
+        s.push_str("\"sensors\":[");
+        for (i, k) in c.sensors.iter().enumerate() {
+            let _ = write!(s, "{}\"{k}\"", if i > 0 { "," } else { "" });
+        }
+        s.push_str("],");
+    }
+    let cells = world.task_cells();
+    if let Some(g) = cells.goal {
+        let _ = write!(s, "\"goal\":[{},{}],", g.x, g.y);
+    }
+    if !cells.targets.is_empty() {
+        s.push_str("\"targets\":");
+        push_cells(&mut s, &cells.targets);
+        s.push(',');
+    }
     s.push_str("\"obstacles\":");
     push_cells(&mut s, world.obstacles());
     s.push_str(",\"modules\":");
@@ -105,7 +125,7 @@ impl<W: io::Write> Observer for TraceWriter<W> {
         self.emit();
     }
 
-    fn episode_end(&mut self, _world: &World, outcome: &EpisodeOutcome<'_>) {
+    fn episode_end(&mut self, world: &World, outcome: &EpisodeOutcome<'_>) {
         let _ = write!(self.line, "{{\"end\":true,\"reward\":{},\"local_rewards\":[", json_number(outcome.reward));
         for (i, r) in outcome.local_rewards.iter().enumerate() {
             if i > 0 {
@@ -113,7 +133,21 @@ impl<W: io::Write> Observer for TraceWriter<W> {
             }
             let _ = write!(self.line, "{r}");
         }
-        self.line.push_str("]}");
+        self.line.push(']');
+        if !world.config().task.is_locomotion() {
+            let success = match outcome.success {
+                Some(b) => {
+                    if b {
+                        "true"
+                    } else {
+                        "false"
+                    }
+                }
+                None => "null",
+            };
+            let _ = write!(self.line, ",\"success\":{success}");
+        }
+        self.line.push('}');
         self.emit();
     }
 }

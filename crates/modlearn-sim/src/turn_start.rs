@@ -38,17 +38,17 @@ impl World {
         let mut buf = std::mem::take(self.buffers_mut());
         buf.order.clear();
         buf.order.extend(0..n as u32);
-        buf.start_x.clear();
-        buf.start_x.extend(self.positions().iter().map(|p| p.x));
         buf.plan.clear();
         buf.plan.resize(n, (crate::world::Observation(0), Action::Nop));
-        let start_sum: i64 = buf.start_x.iter().map(|&x| x as i64).sum();
+        let start = self.begin_scores(&mut buf);
         if order_mode == ModuleOrder::PerEpisode {
             shuffle(&mut buf.order, rng);
         }
         controller.begin_episode(self);
         observer.episode_start(self);
-        for turn in 0..turns {
+        let mut success_turn = None;
+        let ends = self.config().task.has_success();
+        'episode: for turn in 0..turns {
             if order_mode == ModuleOrder::Random {
                 shuffle(&mut buf.order, rng);
             }
@@ -67,15 +67,17 @@ impl World {
                 let (observation, action) = buf.plan[id as usize];
                 let outcome = self.try_move(module, action);
                 observer.action(self, &ActionEvent { turn, module, observation, action, outcome });
+                if ends && self.task_succeeded() {
+                    success_turn = Some(turn);
+                    break 'episode;
+                }
             }
         }
-        buf.local.clear();
-        buf.local.extend(self.positions().iter().zip(&buf.start_x).map(|(p, &x0)| p.x - x0));
-        let reward = (self.sum_x() - start_sum) as f64 / n as f64;
+        let (reward, success) = self.end_scores(&mut buf, start, success_turn);
         *self.buffers_mut() = buf;
-        let outcome = EpisodeOutcome { reward, local_rewards: self.local_rewards(), turns };
+        let outcome = EpisodeOutcome { reward, local_rewards: self.local_rewards(), turns, success };
         controller.end_episode(&outcome);
         observer.episode_end(self, &outcome);
-        EpisodeSummary { reward, turns }
+        EpisodeSummary { reward, turns, success, success_turn, moves: self.moves() }
     }
 }

@@ -6,12 +6,15 @@ use crate::geometry::{Action, Direction, Pos};
 use crate::lattice::{Cell, Lattice, Reach};
 use crate::random::{SimRng, below};
 use crate::rules::{MoveTables, POW3, SOLID, Verdict, VerdictTable, tables, verdict_of};
+use crate::task::{TaskCells, TaskKind};
 
 mod legality;
 mod search;
+mod task;
 mod window;
 
 use search::Search;
+pub(crate) use task::TaskState;
 
 use crate::SetupError;
 pub use legality::LegalityStats;
@@ -113,6 +116,8 @@ pub struct World {
     /// The window spread table of this world's motion model.
     spread: &'static [[u32; 256]; crate::rules::WINDOW_CELLS],
     buffers: EpisodeBuffers,
+    /// The task's cells and measures (SPEC v3 section 13).
+    task: TaskState,
 }
 
 impl World {
@@ -123,10 +128,25 @@ impl World {
     /// Until the first [`World::reset`], module `i` stands on the `i`-th
     /// start cell.
     pub fn new(config: WorldConfig, obstacles: &[Pos], shape: &[Pos]) -> Result<World, SetupError> {
+        World::with_task(config, obstacles, &TaskCells::none(), shape)
+    }
+
+    /// [`World::new`] with the cells of the world's task (SPEC v3 section
+    /// 13): the goal of `reach`, the target cells of `shape`. Refused with
+    /// the reason if they do not fit the task (see [`crate::check_task`]).
+    pub fn with_task(
+        config: WorldConfig,
+        obstacles: &[Pos],
+        cells: &TaskCells,
+        shape: &[Pos],
+    ) -> Result<World, SetupError> {
         crate::limits::check_world(&config, obstacles, shape)?;
         validate(config.motion, obstacles, shape)?;
+        crate::task::check_task(&config, cells, obstacles, shape.len()).map_err(|e| SetupError::Task(e.message))?;
+        let mut cells = cells.clone();
+        cells.targets.sort();
         let (mut xmin, mut xmax, mut ymax) = (i32::MAX, i32::MIN, 0);
-        for p in shape.iter().chain(obstacles) {
+        for p in shape.iter().chain(obstacles).chain(cells.goal.iter()).chain(&cells.targets) {
             xmin = xmin.min(p.x);
             xmax = xmax.max(p.x);
             ymax = ymax.max(p.y);
@@ -155,10 +175,12 @@ impl World {
             verdicts: &tables().verdicts[config.motion as usize],
             spread: &tables().spread[config.motion as usize],
             buffers: Default::default(),
+            task: TaskState::new(&config, &cells, shape.len()),
         };
         world.place_all();
         world.settle();
         world.start_cells.clone_from(&world.positions);
+        world.rebuild_task();
         // The robot stays placed (module `i` on the `i`-th start cell) so that
         // the lattice agrees with `positions()` before the first `reset`:
         // clearing it here left a world whose modules could not see or lean
@@ -288,12 +310,23 @@ impl World {
         self.bounds = board::Bounds::of(&self.positions);
         self.bounds_tight = true;
         self.sum_x = self.positions.iter().map(|p| p.x as i64).sum();
+        if self.task.tracks_moves() {
+            self.task.reset_measures(&self.lattice, &self.positions);
+        }
     }
 
     /// Grows the lattice if needed so that `p` is well inside it.
     fn grow_for(&mut self, p: Pos) {
         if self.lattice.ensure(p) {
             self.search.forget_cells();
+            self.rebuild_task();
+        }
+    }
+
+    /// The task's tables for the lattice as it is (its cell indices changed).
+    fn rebuild_task(&mut self) {
+        if self.task.has_tables() {
+            self.task.rebuild(&self.lattice, &self.obstacles, &self.positions);
         }
     }
 
@@ -313,6 +346,20 @@ impl World {
     /// [`World::try_move_with_code`], so that one action reads its ring once).
     #[inline]
     pub(crate) fn observe_with_code(&self, m: ModuleId) -> (Observation, RingRead) {
+        self.observe_for::<true>(m)
+    }
+
+    /// Whether the world is the paper's kind: `locomotion` without sensors
+    /// (its episode loop then never asks the task anything).
+    #[inline]
+    pub(crate) fn task_is_plain(&self) -> bool {
+        !self.task.tracks_moves() && !self.task.senses()
+    }
+
+    /// [`World::observe_with_code`]; `SENSES = false` leaves the sensors out
+    /// (for a world without any, [`World::task_is_plain`]).
+    #[inline(always)]
+    pub(crate) fn observe_for<const SENSES: bool>(&self, m: ModuleId) -> (Observation, RingRead) {
         let p = self.positions[m.index()];
         let cell = self.lattice.index(p);
         let ring = RingRead { cell, code: self.ring_code(cell) };
@@ -321,11 +368,22 @@ impl World {
             // SE, S and SW are ground here; read them as empty.
             code -= 2 * (POW3[3] + POW3[4] + POW3[5]);
         }
-        let observation = match self.config.observation {
+        let mut observation = match self.config.observation {
             ObservationMode::Ternary => Observation(u32::from(code)),
             ObservationMode::Binary => Observation(u32::from(self.tables.to_binary[code as usize])),
         };
+        if SENSES && self.task.senses() {
+            observation = self.with_sensors(observation, ring);
+        }
         (observation, ring)
+    }
+
+    /// `observation` with the sensors' values folded in (SPEC v3 section 13):
+    /// `o + |neighbours| · v`.
+    #[inline(never)]
+    fn with_sensors(&self, observation: Observation, ring: RingRead) -> Observation {
+        let size = self.config.observation.size() as u32;
+        Observation(observation.0 + size * self.task.sense(&self.lattice, ring.cell, ring.code))
     }
 
     /// Whether module `m` could execute `a` now. `Nop` always can.
@@ -347,7 +405,7 @@ impl World {
     #[inline]
     pub fn try_move(&mut self, m: ModuleId, a: Action) -> MoveOutcome {
         let cell = self.lattice.index(self.positions[m.index()]);
-        self.try_move_with_code(m, a, RingRead { cell, code: self.ring_code(cell) })
+        self.try_move_with_code::<true>(m, a, RingRead { cell, code: self.ring_code(cell) })
     }
 
     /// [`World::try_move`] with module `m`'s cell index and physical ring code
@@ -356,7 +414,13 @@ impl World {
     /// the controller runs in between, and all it can do to the world is
     /// [`World::legal_actions`], which leaves every cell as it found it.
     #[inline]
-    pub(crate) fn try_move_with_code(&mut self, m: ModuleId, a: Action, ring: RingRead) -> MoveOutcome {
+    /// `TASK = false` for a world whose task tracks no move ([`World::task_is_plain`]).
+    pub(crate) fn try_move_with_code<const TASK: bool>(
+        &mut self,
+        m: ModuleId,
+        a: Action,
+        ring: RingRead,
+    ) -> MoveOutcome {
         let p = self.positions[m.index()];
         let stay = MoveOutcome { moved: false, from: p, to: p, fall: 0 };
         let Some(dir) = a.direction() else { return stay };
@@ -371,7 +435,7 @@ impl World {
         if !ok {
             return stay;
         }
-        self.execute_move(m, c, dir)
+        self.execute_move::<TASK>(m, c, dir)
     }
 
     /// Module `m` tries action `a` whose legality is already known (from
@@ -379,11 +443,17 @@ impl World {
     /// executed, a legal one is, without deciding it again. `ring` as for
     /// [`World::try_move_with_code`].
     #[inline]
-    pub(crate) fn apply_decided(&mut self, m: ModuleId, a: Action, ring: RingRead, legal: bool) -> MoveOutcome {
+    pub(crate) fn apply_decided<const TASK: bool>(
+        &mut self,
+        m: ModuleId,
+        a: Action,
+        ring: RingRead,
+        legal: bool,
+    ) -> MoveOutcome {
         let p = self.positions[m.index()];
         debug_assert_eq!(ring.cell, self.lattice.index(p), "stale cell for module {}", m.0);
         match a.direction() {
-            Some(dir) if legal => self.execute_move(m, ring.cell, dir),
+            Some(dir) if legal => self.execute_move::<TASK>(m, ring.cell, dir),
             _ => MoveOutcome { moved: false, from: p, to: p, fall: 0 },
         }
     }
@@ -391,7 +461,7 @@ impl World {
     /// Moves module `m`, on cell index `c`, one step towards `dir` (a move
     /// already found possible), then lets gravity settle the robot.
     #[inline]
-    fn execute_move(&mut self, m: ModuleId, c: usize, dir: Direction) -> MoveOutcome {
+    fn execute_move<const TASK: bool>(&mut self, m: ModuleId, c: usize, dir: Direction) -> MoveOutcome {
         let p = self.positions[m.index()];
         let q = p.step(dir);
         let cq = c.wrapping_add_signed(self.lattice.ring()[dir.index()]);
@@ -402,6 +472,9 @@ impl World {
         self.positions[m.index()] = q;
         self.sum_x += i64::from(q.x - p.x);
         self.bounds_tight = false;
+        if TASK && self.task.tracks_moves() {
+            self.task.moved(&self.lattice, &self.positions, c, cq, p, q);
+        }
         let fall = if self.supported == 0 { self.fall() } else { 0 };
         self.grow_for(q);
         MoveOutcome { moved: true, from: p, to: q, fall }
@@ -441,6 +514,8 @@ pub(crate) struct EpisodeBuffers {
     /// Decision timing `turn-start`: each module's observation and choice at
     /// the turn's start, by id.
     pub(crate) plan: Vec<(Observation, Action)>,
+    /// Tasks but `locomotion`: each module's score at the episode's start.
+    pub(crate) start_scores: Vec<i64>,
 }
 
 /// Checks a start shape against obstacles and the model's connectivity.
@@ -472,6 +547,81 @@ fn validate(motion: MotionModel, obstacles: &[Pos], shape: &[Pos]) -> Result<(),
         return Err(SetupError::Disconnected { motion, pieces: pieces.len(), example: pieces[1][0] });
     }
     Ok(())
+}
+
+/// The task's view of the world (SPEC v3 section 13): its running score,
+/// each module's, and its end. Learners read these where they read `Σ x`
+/// and `x_m` before (credit to-go, Q-learning's per-action reward), so a
+/// task changes nothing in them.
+impl World {
+    /// The task's cells (goal, targets).
+    pub fn task_cells(&self) -> &TaskCells {
+        self.task.cells()
+    }
+
+    /// The task's running score `Φ`: `R = (Φ(T) − Φ(0)) / d` (plus a success
+    /// bonus), `d` being [`World::task_score_divisor`]. `Σ x` for
+    /// `locomotion`, the height `H` for `tower`, minus the goal's distance
+    /// for `reach`, the modules on targets `F` for `shape`.
+    #[inline]
+    pub fn task_score(&self) -> i64 {
+        self.task.score(self.sum_x)
+    }
+
+    /// What divides the score's change into `R`: `N` for `locomotion` (the
+    /// centre of mass), 1 otherwise.
+    #[inline]
+    pub fn task_score_divisor(&self) -> f64 {
+        match self.config.task {
+            TaskKind::Locomotion => self.positions.len() as f64,
+            _ => 1.0,
+        }
+    }
+
+    /// Module `m`'s running score, whose change is its local reward `R_m`:
+    /// `x_m`, `y_m`, minus its distance to the goal, or 1 on a target cell.
+    #[inline]
+    pub fn module_score(&self, m: ModuleId) -> i64 {
+        let p = self.positions[m.index()];
+        match self.config.task {
+            TaskKind::Locomotion => p.x as i64,
+            _ => self.task.module_score(self.lattice.index(p), p),
+        }
+    }
+
+    /// Whether the task's success has happened (a module on the goal, the
+    /// robot on its targets): the episode ends there.
+    #[inline]
+    pub fn task_succeeded(&self) -> bool {
+        self.task.succeeded()
+    }
+
+    /// Moves executed since the episode began, for tasks other than
+    /// `locomotion` (which counts none, to keep its moves as cheap as they were).
+    pub fn moves(&self) -> Option<u64> {
+        self.task.tracks_moves().then_some(self.task.moves)
+    }
+
+    pub(crate) fn reset_moves(&mut self) {
+        self.task.moves = 0;
+    }
+
+    /// The height of the highest module, `H = max y + 1`.
+    pub fn height(&self) -> i64 {
+        self.positions.iter().map(|p| p.y as i64).max().map_or(0, |y| y + 1)
+    }
+
+    /// How many modules stand on target cells (`shape`).
+    pub fn on_targets(&self) -> usize {
+        let targets = &self.task.cells().targets;
+        self.positions.iter().filter(|p| targets.binary_search(p).is_ok()).count()
+    }
+
+    /// The goal's distance to the nearest module (`reach`), in steps of the
+    /// motion model through cells that are not obstacles or ground.
+    pub fn goal_distance(&self) -> Option<i64> {
+        (self.config.task == TaskKind::Reach).then(|| -self.task_score())
+    }
 }
 
 impl World {

@@ -61,6 +61,7 @@ pub(super) fn run(ctx: &mut Ctx, seeds: u64, flat: &[SeedRun]) -> Result<Obstacl
         config,
         obstacles: sc.obstacles.clone(),
         shape: ShapeSpec::Default { modules: 9, origin: Pos::new(0, 0) },
+        task_cells: Default::default(),
     };
     let without = WorldSpec { obstacles: Vec::new(), ..with.clone() };
     let learn = LearnConfig::default();

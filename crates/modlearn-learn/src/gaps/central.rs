@@ -180,14 +180,15 @@ impl Controller for Gaps {
         if self.options.credit == Credit::ToGo {
             let n = world.len();
             let total = n as u64 * u64::from(world.config().turns);
-            self.progress = RewardSoFar::begin(world.sum_x(), n as f64, self.state.baseline_now(&self.options), total);
+            let (score, per) = (world.task_score(), world.task_score_divisor());
+            self.progress = RewardSoFar::begin(score, per, self.state.baseline_now(&self.options), total);
         }
     }
 
     #[inline]
     fn act(&mut self, decision: &mut Decision<'_>, rng: &mut SimRng) -> Action {
         let progress = &mut self.progress;
-        choose(&mut self.table, &mut self.counts, self.mask, decision, rng, |d| progress.next(d.world().sum_x()))
+        choose(&mut self.table, &mut self.counts, self.mask, decision, rng, |d| progress.next(d.world().task_score()))
     }
 
     fn end_episode(&mut self, outcome: &EpisodeOutcome<'_>) {

@@ -306,8 +306,8 @@ impl Controller for Dgaps {
             let turns = u64::from(world.config().turns);
             self.progress = (0..world.len())
                 .map(|m| {
-                    let x = world.positions()[m].x as i64;
-                    RewardSoFar::begin(x, 1.0, self.states[m].baseline_now(&self.options), turns)
+                    let score = world.module_score(modlearn_sim::ModuleId(m as u32));
+                    RewardSoFar::begin(score, 1.0, self.states[m].baseline_now(&self.options), turns)
                 })
                 .collect();
         }
@@ -318,7 +318,7 @@ impl Controller for Dgaps {
         let m = decision.module().index();
         let progress = &mut self.progress;
         choose(&mut self.tables[m], &mut self.counts[m], self.mask, decision, rng, |d| {
-            progress[m].next(d.position().x as i64)
+            progress[m].next(d.module_score())
         })
     }
 

@@ -155,7 +155,7 @@ impl Trainer {
         }
         // The checkpoint's tables replace the start's.
         let mut t = Trainer::build(spec, config, c.seed)?;
-        let obs = spec.config.observation.size();
+        let obs = spec.config.observation_size();
         let n = spec.modules();
         let expected_tables = if config.algo.per_module() { n } else { 1 };
         if c.table_bits.len() != expected_tables || c.visits.len() != expected_tables {

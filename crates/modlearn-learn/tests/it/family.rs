@@ -22,6 +22,7 @@ fn course(name: &str, n: usize, obstacles: &[(i32, i32)]) -> FamilyWorld {
             config: config(20, ObservationMode::Ternary),
             obstacles: obstacles.iter().map(|&(x, y)| Pos::new(x, y)).collect(),
             shape: ShapeSpec::Default { modules: n, origin: Pos::new(0, 0) },
+            task_cells: Default::default(),
         },
     }
 }
@@ -195,6 +196,7 @@ fn a_converted_policy_acts_as_the_binary_one() {
                 config: config(30, observation),
                 obstacles: obs.to_vec(),
                 shape: ShapeSpec::Default { modules: 6, origin: Pos::new(0, 0) },
+                task_cells: Default::default(),
             };
             let mut wb = world_in(ObservationMode::Binary).build(None).unwrap();
             let mut wt = world_in(ObservationMode::Ternary).build(None).unwrap();

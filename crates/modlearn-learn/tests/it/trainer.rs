@@ -237,6 +237,7 @@ fn bad_configurations_are_errors() {
         config: WorldConfig::default(),
         obstacles: vec![],
         shape: ShapeSpec::Cells(vec![Pos::new(0, 0), Pos::new(5, 0)]),
+        task_cells: Default::default(),
     };
     assert!(matches!(Trainer::new(&broken, &LearnConfig::default(), 0), Err(LearnError::World(_))));
     // IGAPS whose intermediate robot would overlap an obstacle.
@@ -244,6 +245,7 @@ fn bad_configurations_are_errors() {
         config: WorldConfig { observation: ObservationMode::Ternary, ..WorldConfig::default() },
         obstacles: vec![Pos::new(1, 0)],
         shape: ShapeSpec::Cells(vec![Pos::new(0, 0), Pos::new(0, 1), Pos::new(1, 1)]),
+        task_cells: Default::default(),
     };
     let mut c = LearnConfig { algo: Algo::Igaps, ..LearnConfig::default() };
     assert!(matches!(Trainer::new(&blocked, &c, 0), Err(LearnError::World(_))));

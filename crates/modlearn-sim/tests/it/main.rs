@@ -12,6 +12,7 @@
 //!   format, byte for byte, and traces that replay on the reference model;
 //! - `scenario`: scenario parsing and its errors (file:line:column: reason);
 //! - `course`: generated obstacle courses, valid and deterministic per seed;
+//! - `tasks`: tasks and sensors (SPEC v3 section 13) against a plain reference;
 //! - `turn_start`: decision timing `turn-start` (SPEC v2 section 6) against
 //!   the reference model, and `Stepper::step_turn` against the episode loop.
 
@@ -23,5 +24,6 @@ mod properties;
 mod scenario;
 mod snapshots;
 mod support;
+mod tasks;
 mod trace;
 mod turn_start;

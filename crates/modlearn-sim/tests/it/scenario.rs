@@ -58,7 +58,9 @@ fn unknown_character() {
         "oo\nox\n",
         2,
         2,
-        expect!["maps/bad.txt:2:2: unknown character 'x' (a map uses `o` module, `#` obstacle, `.` empty)"],
+        expect![
+            "maps/bad.txt:2:2: unknown character 'x' (a map uses `o` module, `#` obstacle, `.` empty, `*` goal, `+` target, `@` module on a target)"
+        ],
     );
     assert_eq!(p, ScenarioProblem::UnknownCharacter('x'));
 }
@@ -133,7 +135,7 @@ fn unknown_key() {
         1,
         1,
         expect![
-            "maps/bad.txt:1:1: unknown key `speed` (known: motion, turns, observation, ground, order, timing, modules, start)"
+            "maps/bad.txt:1:1: unknown key `speed` (known: motion, turns, observation, ground, order, timing, task, sensors, modules, start)"
         ],
     );
     assert_eq!(p, ScenarioProblem::UnknownKey("speed".into()));
@@ -142,7 +144,7 @@ fn unknown_key() {
         2,
         3,
         expect![
-            "maps/bad.txt:2:3: unknown key `speed` (known: motion, turns, observation, ground, order, timing, modules, start)"
+            "maps/bad.txt:2:3: unknown key `speed` (known: motion, turns, observation, ground, order, timing, task, sensors, modules, start)"
         ],
     );
 }
@@ -186,4 +188,43 @@ fn other_refusals() {
         11,
         expect!["maps/bad.txt:1:11: the map draws modules and `modules = N` places a robot too"],
     );
+}
+
+/// The task cells of SPEC v3 section 13 in a map: `*` goal, `+` target,
+/// `@` a module on a target; and the `task` and `sensors` header keys.
+#[test]
+fn task_cells_and_header_parse() {
+    let text = "task = shape\nsensors = target,gradient8\n+++\n@@o\n";
+    let sc = Scenario::parse("shape.txt", text).unwrap();
+    assert_eq!(sc.task, Some(modlearn_sim::TaskKind::Shape));
+    assert_eq!(sc.sensors.unwrap().to_string(), "target,gradient8");
+    assert_eq!(sc.targets, [(0, 0), (0, 1), (1, 0), (1, 1), (2, 1)].map(|(x, y)| Pos::new(x, y)).to_vec());
+    assert_eq!(sc.modules.len(), 3);
+    let sc = Scenario::parse("reach.txt", "....*\nooo..\n").unwrap();
+    assert_eq!((sc.goal, sc.task), (Some(Pos::new(4, 1)), None));
+    check_error("..*\n*oo\n", 2, 1, expect!["maps/bad.txt:2:1: a second goal `*`: a `reach` world has one goal cell"]);
+}
+
+/// Target shapes a robot cannot hold, a goal inside an obstacle, and the
+/// `target` sensor without the `shape` task: each refused, naming the cell.
+#[test]
+fn task_cells_that_do_not_fit_are_refused_with_their_cell() {
+    use modlearn_sim::{Sensors, TaskCells, TaskKind};
+    let check = |text: &str, task: TaskKind, sensors: &str| {
+        let sc = Scenario::parse("maps/task.txt", text).unwrap();
+        let config = WorldConfig { task, sensors: sensors.parse::<Sensors>().unwrap(), ..WorldConfig::default() };
+        let cells = TaskCells { goal: sc.goal, targets: sc.targets.clone() };
+        sc.check_task(&config, &cells, sc.modules.len()).map(|()| String::new()).unwrap_or_else(|e| e.to_string())
+    };
+    expect!["maps/task.txt:3:1: the `shape` task needs one target cell per module: 2 target cells for 3 modules"]
+        .assert_eq(&check(".....\n.....\n++ooo\n", TaskKind::Shape, ""));
+    expect!["maps/task.txt:1:4: the target shape is disconnected: 2 pieces under the 8-neighbour (edge or corner) connectivity of the `free` model, so no robot can hold it"]
+        .assert_eq(&check("...+.\n.....\n++ooo\n", TaskKind::Shape, ""));
+    expect!["maps/task.txt:1:1: the target shape is not stable under gravity: none of its cells rests on the ground or an obstacle"]
+        .assert_eq(&check("+++\n...\nooo\n", TaskKind::Shape, ""));
+    expect!["maps/task.txt:1:1: the `target` sensor senses target cells, which only the `shape` task has (this world's task is `reach`)"]
+        .assert_eq(&check("...*\nooo.\n", TaskKind::Reach, "target"));
+    expect!["maps/task.txt:1:1: the `reach` task needs a goal cell (`*` in the map, or a goal given)"]
+        .assert_eq(&check("....\nooo.\n", TaskKind::Reach, ""));
+    assert_eq!(check("++.\n@oo\n", TaskKind::Shape, "target,gradient4"), "");
 }

@@ -265,6 +265,7 @@ pub fn world_from_picture(picture: &str) -> World {
         order: scenario.order.unwrap_or_default(),
         turns: scenario.turns.unwrap_or(modlearn_sim::DEFAULT_TURNS),
         timing: scenario.timing.unwrap_or_default(),
+        ..WorldConfig::default()
     };
     let mut world = World::new(config, &scenario.obstacles, &scenario.modules).unwrap_or_else(|e| panic!("{e}"));
     if let Some(mover) = mover {

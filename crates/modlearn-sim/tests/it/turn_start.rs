@@ -163,8 +163,12 @@ fn stepper_step_turn_gives_the_episode_loop_bytes() {
                 assert!(st.step_turn(&acts, &mut rng, |w, e| tw.action(w, e)));
             }
             let local = st.local_rewards().to_vec();
-            let outcome =
-                EpisodeOutcome { reward: st.reward(), local_rewards: &local, turns: st.world().config().turns };
+            let outcome = EpisodeOutcome {
+                reward: st.reward(),
+                local_rewards: &local,
+                turns: st.world().config().turns,
+                success: None,
+            };
             tw.episode_end(st.world(), &outcome);
             let got = String::from_utf8(tw.finish().unwrap()).unwrap();
             assert_eq!(got, expected, "world {i}, seed {seed}");
