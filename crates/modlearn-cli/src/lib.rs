@@ -71,6 +71,7 @@ enum Command {
 /// Runs the command line: parses the arguments, runs the command, and exits
 /// with status 1 and one `error:` line if it fails.
 pub fn main() {
+    restore_broken_pipe_signal();
     limits::ignore_file_size_signal();
     let cli = Cli::parse();
     limits::set_max_memory(cli.max_memory);
@@ -91,5 +92,21 @@ pub fn main() {
     if let Err(e) = result {
         eprintln!("error: {e:#}");
         std::process::exit(1);
+    }
+}
+
+/// Gives SIGPIPE back its default action, as every Unix tool has it: the
+/// Rust runtime ignores it, so a write to a closed pipe (`modlearn rules P
+/// --json | head -1`) would fail and `println!` panic; with the default the
+/// process ends quietly at that write (status 141 in a shell). Files are
+/// written to a temporary name and renamed, so an ended process leaves no
+/// half-written result.
+fn restore_broken_pipe_signal() {
+    #[cfg(unix)]
+    // SAFETY: setting a signal's disposition to SIG_DFL at start-up, before
+    // any thread exists and before any handler is installed, has no other
+    // effect.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }

@@ -5,6 +5,7 @@ mod errors;
 mod family;
 mod learning;
 mod limits;
+mod streams;
 mod train;
 mod verify;
 
