@@ -121,7 +121,8 @@ pub fn main(args: BenchArgs) -> Result<()> {
                     "search_fraction": searches as f64 / actions as f64,
                 }));
                 if !args.json {
-                    eprintln!(
+                    // The table is the result: stdout, a row as soon as it is measured.
+                    println!(
                         "{:<8} {:<8} {:>6} modules: {:>7.2} M actions/s ({:>6.1} ns/action; {:.4}% of actions searched)",
                         motion.name(),
                         mask.name(),

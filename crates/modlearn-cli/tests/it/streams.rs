@@ -57,3 +57,44 @@ fn a_closed_stdout_ends_a_command_quietly() {
     assert!(ok(&course).len() > 1 << 18);
     closes_quietly(&course);
 }
+
+/// The issue: `modlearn bench > f` left `f` empty (the table went to stderr).
+#[test]
+fn bench_prints_its_table_on_stdout() {
+    let out = modlearn(&["bench", "--modules", "9", "--motion", "free", "--actions", "2000", "--repeats", "1"]);
+    assert!(out.status.success());
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert_eq!(stdout.lines().count(), 2, "a row per decision on stdout:\n{stdout}");
+    assert!(stdout.lines().all(|l| l.contains("free") && l.contains("actions/s")), "{stdout}");
+    assert!(!stderr.contains("actions/s"), "the table is not on stderr:\n{stderr}");
+}
+
+/// Every command's result is on stdout, its notes ("wrote FILE") on stderr.
+#[test]
+fn results_on_stdout_logs_on_stderr() {
+    let dir = temp_dir("streams");
+    let both = |args: &[&str]| {
+        let out = modlearn(args);
+        assert!(out.status.success(), "modlearn {args:?}: {}", String::from_utf8_lossy(&out.stderr));
+        (String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
+    };
+    let (o, _) = both(&["run", "--episodes", "5"]);
+    assert!(o.contains("reward"), "{o}");
+    let (o, _) = both(&["verify", "--controller", "hand-fast", "-n", "4", "--quiet"]);
+    assert!(o.contains("E[R]"), "{o}");
+    let (o, _) = both(&["rules", "hand-fast"]);
+    assert!(!o.is_empty());
+    let (o, _) = both(&["course", "--kind", "steps"]);
+    assert!(o.contains('#'), "the map is the result: {o}");
+    let course = dir.join("c.txt");
+    let (o, e) = both(&["course", "--kind", "steps", "--out", p(&course)]);
+    assert!(o.is_empty() && e.contains("wrote"), "{o}|{e}");
+    let svg = dir.join("e.svg");
+    let (o, e) = both(&["show", "--svg", p(&svg)]);
+    assert!(o.is_empty() && e.contains("wrote"), "{o}|{e}");
+    let run = dir.join("run");
+    let (o, _) = both(&["train", "--episodes", "100", "-q", "--out", p(&run)]);
+    assert!(o.contains("final reward"), "{o}");
+    let (o, _) = both(&["eval", "--policy", p(&run.join("policy.json")), "--episodes", "5"]);
+    assert!(o.contains("reward"), "{o}");
+}
