@@ -18,6 +18,7 @@ pub(super) struct Ctx {
     pub profile: &'static Profile,
     pub quiet: bool,
     pub step: usize,
+    /// How many steps the run announces, counted before it starts ([`super::steps`]).
     pub steps: usize,
     pub started: Instant,
     pub threads: usize,
@@ -26,7 +27,7 @@ pub(super) struct Ctx {
 impl Ctx {
     pub fn announce(&mut self, what: &str) {
         self.step += 1;
-        self.steps = self.steps.max(self.step);
+        debug_assert!(self.step <= self.steps, "step {} of {}: reproduce's step count is short", self.step, self.steps);
         if !self.quiet {
             eprintln!("[{}/{}] {what} ({:.0} s so far)", self.step, self.steps, self.started.elapsed().as_secs_f64());
         }

@@ -3,6 +3,7 @@
 //! 10-module policy run unchanged at every size), IGAPS best, and the `best`
 //! GAPS learned afresh at each size.
 
+use super::Profile;
 use super::context::{Ctx, csv_num, fmt_num, stage_reward, thousands, world_spec};
 use super::figure_three::Ladders;
 use super::generalists::size_family;
@@ -93,6 +94,19 @@ fn policy_curve(
         .collect()
 }
 
+/// Whether the per-size learner at `n` modules is Table I's run (9 modules,
+/// the same budget) rather than a run of its own.
+fn reuses_table_one(p: &Profile, n: usize) -> bool {
+    n == 9 && episodes_at(p.episodes, n) == p.episodes
+}
+
+/// The progress steps of [`run`]: a run per size of `zero_sizes` that is not
+/// Table I's, one per `warm_sizes`, the evaluation at every size and the size
+/// generalist.
+pub(super) fn steps(p: &Profile) -> usize {
+    p.zero_sizes.iter().filter(|&&n| !reuses_table_one(p, n)).count() + p.warm_sizes.len() + 2
+}
+
 /// Trains the per-size learner: from θ = 0 at the profile's `zero_sizes`
 /// (9 is Table I's run), and at each of its `warm_sizes` from the θ the same
 /// seed learned at the largest of the `zero_sizes`; then evaluates it and
@@ -103,7 +117,7 @@ pub(super) fn run(ctx: &mut Ctx, nine: &[SeedRun], seeds: u64) -> Result<FigureF
     for &n in p.zero_sizes {
         let k = episodes_at(p.episodes, n);
         let spec = world_spec(MotionModel::Free, n, 50);
-        let runs = if n == 9 && k == p.episodes {
+        let runs = if reuses_table_one(p, n) {
             nine.iter().take(seeds as usize).cloned().collect()
         } else {
             ctx.train(&format!("fig4-free-gaps-best-{n}"), &spec, &best(Algo::Gaps, k), seeds, k)?

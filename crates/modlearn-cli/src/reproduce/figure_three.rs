@@ -24,6 +24,11 @@ fn ladder_config(learn: LearnConfig, largest: usize, budget: u64) -> LearnConfig
     LearnConfig { algo: Algo::Igaps, schedule: Some((2..=largest).collect()), stage_budget: budget, ..learn }
 }
 
+/// The progress steps of [`run`]: the two ladders and the 10-module policies.
+pub(super) fn steps() -> usize {
+    3
+}
+
 /// Runs both ladders and keeps the paper's 10-module policies.
 pub(super) fn run(ctx: &mut Ctx, seeds: u64) -> Result<Ladders> {
     let p = ctx.profile;

@@ -95,6 +95,12 @@ fn compare(who: &str, p: &Pair) -> String {
     )
 }
 
+/// The progress steps of one [`run`]: two families, each trained from θ = 0
+/// at every size of the schedule but 9 (Table I's run).
+pub(super) fn steps() -> usize {
+    2 * SCHEDULE.iter().filter(|&&n| n != 9).count()
+}
+
 /// Figure 2 for one motion model; returns its report paragraph.
 pub(super) fn run(ctx: &mut Ctx, table: &TableOne, seeds: u64) -> Result<String> {
     let motion = table.motion;

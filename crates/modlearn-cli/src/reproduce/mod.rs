@@ -141,7 +141,7 @@ pub fn main(args: ReproduceArgs) -> Result<()> {
         profile,
         quiet: args.quiet,
         step: 0,
-        steps: 67 + profile.zero_sizes.iter().filter(|&&n| n != 9).count() + profile.warm_sizes.len(),
+        steps: steps(profile),
         started: Instant::now(),
         threads: args.threads,
     };
@@ -151,6 +151,17 @@ pub fn main(args: ReproduceArgs) -> Result<()> {
     write_atomic(&args.out.join(".reproduce-complete"), b"")?;
     eprintln!("done in {:.0} s: {}", ctx.started.elapsed().as_secs_f64(), args.out.join("REPORT.md").display());
     Ok(())
+}
+
+/// The steps [`run_all`] announces (`[k/steps]`), counted before it starts:
+/// each experiment's, in the order it runs them.
+fn steps(p: &Profile) -> usize {
+    2 * table_one::steps()
+        + sensitivity::steps()
+        + 2 * figure_two::steps()
+        + figure_three::steps()
+        + figure_four::steps(p)
+        + obstacles::steps()
 }
 
 /// Runs every experiment, then assembles the report (its header last, when
@@ -347,5 +358,49 @@ mod tests {
             assert!(p.largest >= 10 && !p.zero_sizes.is_empty(), "{}", p.name);
             assert!(p.warm_sizes.iter().all(|w| p.zero_sizes.iter().all(|z| w > z)), "{}", p.name);
         }
+    }
+
+    /// The quick profile cut down to a few seconds: the same experiments,
+    /// so the same steps, with tiny budgets.
+    const TINY: Profile = Profile {
+        name: "tiny",
+        seeds: 2,
+        episodes: 200,
+        stage_budget: 100,
+        figure_seeds: 2,
+        ladder_seeds: 1,
+        small_episodes: 100,
+        eval_episodes: 20,
+        largest: 10,
+        zero_sizes: &[4, 9],
+        warm_sizes: &[12],
+        obstacle_episodes: 100,
+        sensitivity_seeds: 1,
+        sensitivity_episodes: 200,
+        long_episodes: 300,
+    };
+
+    /// The issue: `[k/69]` was announced, then `[70/70]`, `[71/71]`. The
+    /// total is counted before the run and is exactly the steps it takes.
+    #[test]
+    fn the_step_count_is_known_before_the_run_and_exact() {
+        let out = std::env::temp_dir().join(format!("modlearn-reproduce-steps-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&out);
+        let mut ctx = Ctx {
+            out: out.clone(),
+            profile: &TINY,
+            quiet: true,
+            step: 0,
+            steps: steps(&TINY),
+            started: Instant::now(),
+            threads: 2,
+        };
+        let report = run_all(&mut ctx).unwrap();
+        assert!(report.contains("## Figure 4"));
+        assert_eq!(ctx.step, steps(&TINY), "the run took {} steps, announced as {}", ctx.step, steps(&TINY));
+        // The tiny profile has the quick profile's sizes but for the warm one; the full profile two more of each.
+        assert_eq!(steps(&QUICK), steps(&TINY));
+        assert_eq!(steps(&FULL), steps(&QUICK) + 2 + 2);
+        let _ = std::fs::remove_dir_all(&out);
     }
 }

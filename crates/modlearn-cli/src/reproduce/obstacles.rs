@@ -52,6 +52,12 @@ pub(super) struct Obstacles {
     pub terrain: Terrain,
 }
 
+/// The progress steps of [`run`]: four runs on the course, then the terrain
+/// generalist and its evaluation.
+pub(super) fn steps() -> usize {
+    4 + 2
+}
+
 pub(super) fn run(ctx: &mut Ctx, seeds: u64, flat: &[SeedRun]) -> Result<Obstacles> {
     let p = ctx.profile;
     let sc = Scenario::parse("obstacle-course", OBSTACLE_COURSE)?;

@@ -148,6 +148,12 @@ fn combined(outcomes: &[Outcome]) -> Setting {
     Setting { factor: "combined", level: levels.join(", "), spec, learn }
 }
 
+/// The progress steps of [`run`]: a run per setting of GAPS and DGAPS,
+/// GAPS's combined setting, the long budget and the invariance pair.
+pub(super) fn steps() -> usize {
+    settings(Algo::Gaps).len() + 1 + settings(Algo::Dgaps).len() + 1 + 2
+}
+
 pub(super) fn run(ctx: &mut Ctx, gaps: &[SeedRun], dgaps: &[SeedRun]) -> Result<Sensitivity> {
     let p = ctx.profile;
     let s = p.sensitivity_seeds as usize;

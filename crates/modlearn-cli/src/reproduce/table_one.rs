@@ -73,6 +73,12 @@ pub(super) fn best(algo: Algo, episodes: u64) -> LearnConfig {
     LearnConfig::preset(Preset::Best, algo).fit_to(episodes)
 }
 
+/// The progress steps of one [`run`] (each [`Ctx::announce`], [`Ctx::train`]):
+/// the hand-designed gaits, then the eight learners.
+pub(super) fn steps() -> usize {
+    1 + 8
+}
+
 pub(super) fn run(ctx: &mut Ctx, motion: MotionModel, seeds: u64) -> Result<TableOne> {
     let turns = 50;
     let spec = world_spec(motion, 9, turns);
