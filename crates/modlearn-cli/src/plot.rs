@@ -22,6 +22,11 @@ pub struct Plot<'a> {
     pub log_y: bool,
     /// Log scale on x (for robot sizes from a few to a thousand).
     pub log_x: bool,
+    /// On a log x axis, the x values to mark and label instead of the
+    /// automatic ticks (only 1, 2 and 5 times a power of ten): the sizes a
+    /// plot's points sit at. Empty: the automatic ticks. A linear axis
+    /// ignores it.
+    pub x_ticks: Vec<f64>,
     /// Where the legend goes.
     pub legend: SeriesLabelPosition,
 }
@@ -50,21 +55,27 @@ fn register() {
 
 /// Writes `stem.png` and `stem.svg`.
 pub fn write(plot: &Plot<'_>, stem: &Path) -> Result<()> {
-    register();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (800, 500)).into_drawing_area();
-        draw(plot, root)?;
-    }
-    write_atomic(&stem.with_extension("svg"), svg.as_bytes())?;
+    write_atomic(&stem.with_extension("svg"), render_svg(plot)?.as_bytes())?;
     let (w, h) = (800u32, 500u32);
     let mut rgb = vec![0u8; (w * h * 3) as usize];
+    register();
     {
         let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
         draw(plot, root)?;
     }
     write_atomic(&stem.with_extension("png"), &encode_png(&rgb, w, h)?)?;
     Ok(())
+}
+
+/// The plot as an SVG document.
+fn render_svg(plot: &Plot<'_>) -> Result<String> {
+    register();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (800, 500)).into_drawing_area();
+        draw(plot, root)?;
+    }
+    Ok(svg)
 }
 
 fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>> {
@@ -120,6 +131,11 @@ where
         y0 = if y0 >= 0.0 { 0.0 } else { y0 - ypad };
         y1 += ypad;
     }
+    let (xl, xr) = if plot.log_x { (x0.max(f64::MIN_POSITIVE) / 1.15, x1 * 1.15) } else { (x0 - xpad, x1 + xpad) };
+    let ticks: Vec<f64> =
+        if plot.log_x { plot.x_ticks.iter().copied().filter(|x| (xl..=xr).contains(x)).collect() } else { Vec::new() };
+    // Given ticks are all labelled; automatic ones on a log axis only at 1, 2, 5.
+    let thin = plot.log_x && ticks.is_empty();
     let mut builder = ChartBuilder::on(&root);
     builder.caption(plot.title, ("sans-serif", 20)).margin(15).x_label_area_size(40).y_label_area_size(70);
     macro_rules! body {
@@ -128,7 +144,7 @@ where
             let integer_x = plot.series.iter().flat_map(|s| s.points.iter()).all(|p| p.0.fract() == 0.0);
             chart
                 .configure_mesh()
-                .x_label_formatter(&|x: &f64| x_label(*x, integer_x, plot.log_x))
+                .x_label_formatter(&|x: &f64| x_label(*x, integer_x, thin))
                 .x_desc(plot.x_label)
                 .y_desc(plot.y_label)
                 .label_style(("sans-serif", 14))
@@ -163,33 +179,56 @@ where
                 .map_err(err)?;
         }};
     }
-    let (xl, xr) = if plot.log_x { (x0.max(f64::MIN_POSITIVE) / 1.15, x1 * 1.15) } else { (x0 - xpad, x1 + xpad) };
-    match (plot.log_x, plot.log_y) {
-        (false, false) => body!(builder.build_cartesian_2d(xl..xr, y0..y1).map_err(err)?),
-        (false, true) => body!(builder.build_cartesian_2d(xl..xr, (y0..y1).log_scale()).map_err(err)?),
-        (true, false) => body!(builder.build_cartesian_2d((xl..xr).log_scale(), y0..y1).map_err(err)?),
-        (true, true) => body!(builder.build_cartesian_2d((xl..xr).log_scale(), (y0..y1).log_scale()).map_err(err)?),
+    match (plot.log_x, plot.log_y, ticks.is_empty()) {
+        (false, false, _) => body!(builder.build_cartesian_2d(xl..xr, y0..y1).map_err(err)?),
+        (false, true, _) => body!(builder.build_cartesian_2d(xl..xr, (y0..y1).log_scale()).map_err(err)?),
+        (true, false, true) => body!(builder.build_cartesian_2d((xl..xr).log_scale(), y0..y1).map_err(err)?),
+        (true, false, false) => {
+            body!(builder.build_cartesian_2d((xl..xr).log_scale().with_key_points(ticks), y0..y1).map_err(err)?)
+        }
+        (true, true, true) => {
+            body!(builder.build_cartesian_2d((xl..xr).log_scale(), (y0..y1).log_scale()).map_err(err)?)
+        }
+        (true, true, false) => body!(
+            builder
+                .build_cartesian_2d((xl..xr).log_scale().with_key_points(ticks), (y0..y1).log_scale())
+                .map_err(err)?
+        ),
     }
     root.present().map_err(err)?;
     Ok(())
 }
 
-/// An x tick's label. On a log axis only 1, 2 and 5 times a power of ten are
-/// labelled (every decade's nine ticks would overlap); labels never show
-/// the binary rounding of a tick (0.0020000001).
-fn x_label(x: f64, integer: bool, log: bool) -> String {
-    if log && x > 0.0 {
+/// An x tick's label. With `thin` (a log axis's automatic ticks) only 1, 2
+/// and 5 times a power of ten are labelled (every decade's nine ticks would
+/// overlap); labels never show the binary rounding of a tick (0.0020000001);
+/// integers from 1,000 on have thousands separators.
+fn x_label(x: f64, integer: bool, thin: bool) -> String {
+    if thin && x > 0.0 {
         let mantissa = x / 10f64.powf(x.log10().floor());
         if ![1.0, 2.0, 5.0, 10.0].iter().any(|m| (mantissa - m).abs() < 1e-6 * m) {
             return String::new();
         }
     }
-    if integer { format!("{x:.0}") } else { format!("{}", (x * 1e9).round() / 1e9) }
+    if integer { thousands(x) } else { format!("{}", (x * 1e9).round() / 1e9) }
+}
+
+/// `x` rounded to an integer, with commas between thousands: `1,000`.
+fn thousands(x: f64) -> String {
+    let digits = format!("{:.0}", x.abs());
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    if x < 0.0 && digits != "0" { format!("-{out}") } else { out }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::x_label;
+    use super::*;
 
     #[test]
     fn log_axes_label_one_two_five() {
@@ -199,5 +238,49 @@ mod tests {
         assert_eq!(x_label(50.0, true, true), "50");
         assert_eq!(x_label(7.0, true, true), "");
         assert_eq!(x_label(7.0, true, false), "7");
+        assert_eq!(x_label(1000.0, true, false), "1,000");
+        assert_eq!(x_label(-1234567.0, true, false), "-1,234,567");
+    }
+
+    /// The x axis's tick labels of a rendered plot: the SVG's centred texts
+    /// just below the plot area.
+    fn x_axis_labels(svg: &str) -> Vec<String> {
+        svg.split("<text")
+            .skip(1)
+            .filter_map(|t| {
+                let attr = |name: &str| t.split(&format!(" {name}=\"")).nth(1)?.split('"').next();
+                let y: f64 = attr("y")?.parse().ok()?;
+                let text = t.split('>').nth(1)?.split('<').next()?.trim().to_string();
+                (attr("text-anchor") == Some("middle") && y > 440.0 && y < 470.0).then_some(text)
+            })
+            .collect()
+    }
+
+    /// The issue: Figure 4's log x axis was labelled only at 10, 20 (or 10,
+    /// 100, 1000) while its points sit at 4, 9, 25, 50, 100, 1,000.
+    #[test]
+    fn a_log_axis_labels_the_sizes_it_is_given() {
+        let sizes = [4.0, 9.0, 16.0, 20.0, 25.0, 50.0, 100.0, 1000.0];
+        let plot = Plot {
+            title: "t",
+            x_label: "modules (log scale)",
+            y_label: "reward",
+            series: vec![Series {
+                name: "a".into(),
+                points: sizes.iter().map(|&n: &f64| (n, 50.0 - n.ln(), 1.0)).collect(),
+            }],
+            log_y: false,
+            log_x: true,
+            x_ticks: sizes.to_vec(),
+            legend: SeriesLabelPosition::LowerRight,
+        };
+        let labels = x_axis_labels(&render_svg(&plot).unwrap());
+        assert_eq!(labels, ["4", "9", "16", "20", "25", "50", "100", "1,000"], "{labels:?}");
+        // Without ticks the automatic ones: 1, 2 and 5 times a power of ten.
+        let labels = x_axis_labels(&render_svg(&Plot { x_ticks: Vec::new(), ..plot }).unwrap());
+        assert!(
+            labels.iter().all(|l| ["10", "20", "50", "100", "200", "500", "1,000"].contains(&l.as_str())),
+            "{labels:?}"
+        );
     }
 }

@@ -75,6 +75,16 @@ fn sizes(ctx: &Ctx) -> Vec<usize> {
     all
 }
 
+/// The sizes Figure 4 labels on its log axis: the smallest and largest of
+/// the dense range and every size a learner was trained at.
+fn ticks(p: &Profile) -> Vec<f64> {
+    let mut at: Vec<usize> =
+        [4, p.largest].into_iter().chain(p.zero_sizes.iter().copied()).chain(p.warm_sizes.iter().copied()).collect();
+    at.sort_unstable();
+    at.dedup();
+    at.into_iter().map(|n| n as f64).collect()
+}
+
 fn policy_curve(
     ctx: &Ctx,
     name: &str,
@@ -222,6 +232,7 @@ pub(super) fn section(ctx: &Ctx, fig: &FigureFour, ladders: &Ladders) -> Result<
             ],
             log_y: false,
             log_x: true,
+            x_ticks: ticks(p),
             legend: SeriesLabelPosition::LowerRight,
         },
         &ctx.plot("fig4_reward_vs_modules"),
@@ -344,4 +355,15 @@ fn describe(fig: &FigureFour, igaps: &Curve, largest: usize) -> String {
         fmt_num(100.0 * ratio, 0),
         if ratio >= 0.95 { "as in" } else { "unlike" },
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_log_axis_labels_every_trained_size() {
+        assert_eq!(ticks(&super::super::FULL), [4.0, 9.0, 16.0, 20.0, 25.0, 50.0, 100.0, 1000.0]);
+        assert_eq!(ticks(&super::super::QUICK), [4.0, 9.0, 10.0, 25.0]);
+    }
 }

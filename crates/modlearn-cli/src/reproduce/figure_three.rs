@@ -135,6 +135,7 @@ pub(super) fn section(ctx: &Ctx, ladders: &Ladders) -> Result<String> {
             ],
             log_y: false,
             log_x: false,
+            x_ticks: Vec::new(),
             legend: SeriesLabelPosition::UpperLeft,
         },
         &ctx.plot("fig3_incremental_stages"),

@@ -140,6 +140,7 @@ pub(super) fn run(ctx: &mut Ctx, table: &TableOne, seeds: u64) -> Result<String>
             ],
             log_y: true,
             log_x: false,
+            x_ticks: Vec::new(),
             legend: SeriesLabelPosition::UpperLeft,
         },
         &ctx.plot(&format!("fig2_convergence_vs_modules_{tag}")),

@@ -339,6 +339,7 @@ fn curves_plot(ctx: &Ctx, t: &TableOne) -> Result<()> {
             series,
             log_y: false,
             log_x: false,
+            x_ticks: Vec::new(),
             legend: plotters::chart::SeriesLabelPosition::LowerRight,
         },
         &ctx.plot("curves_free_9"),

@@ -259,6 +259,7 @@ pub(super) fn section(ctx: &Ctx, o: &Obstacles) -> Result<String> {
             series: curves,
             log_y: false,
             log_x: false,
+            x_ticks: Vec::new(),
             legend: SeriesLabelPosition::LowerRight,
         },
         &ctx.plot("sectionVC_obstacles"),

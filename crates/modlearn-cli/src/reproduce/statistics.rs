@@ -131,6 +131,7 @@ pub(super) fn profiles(ctx: &Ctx, name: &str, title: &str, rows: &[Scores], turn
             series,
             log_y: false,
             log_x: false,
+            x_ticks: Vec::new(),
             legend: SeriesLabelPosition::LowerLeft,
         },
         &ctx.plot(name),
