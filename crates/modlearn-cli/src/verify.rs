@@ -6,11 +6,12 @@ use crate::policy::{load_policy, load_rules, rules_world_defaults};
 use crate::setup::WorldArgs;
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::{ProgressBar, ProgressStyle};
 use modlearn_sim::{DecisionTiming, World};
 use modlearn_verify::{Analysis, Deterministic, Options, Problem, verify};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 /// Flags of `modlearn verify`.
 #[derive(Args, Debug)]
@@ -39,13 +40,76 @@ pub struct VerifyArgs {
     /// Print the result as one JSON object
     #[arg(long)]
     pub json: bool,
-    /// No progress bar
+    /// No progress on stderr (a bar on a terminal, else a line every few seconds)
     #[arg(long)]
     pub quiet: bool,
     /// Worker threads for the random-order exploration (0 = one per core);
     /// the result is the same at any thread count
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+}
+
+/// How often a progress line is written when stderr is not a terminal.
+const LINE_EVERY: Duration = Duration::from_secs(5);
+
+/// The analysis's progress on stderr: a bar on a terminal; elsewhere (a log
+/// file, CI) a line when a stage starts and then every [`LINE_EVERY`], so a
+/// long analysis is seen to be alive; nothing with `--quiet`.
+enum Progress {
+    Quiet,
+    Bar(ProgressBar),
+    Lines { started: Instant, last: Option<(Instant, &'static str)> },
+}
+
+impl Progress {
+    fn new(quiet: bool) -> Progress {
+        if quiet {
+            return Progress::Quiet;
+        }
+        if !std::io::stderr().is_terminal() {
+            return Progress::Lines { started: Instant::now(), last: None };
+        }
+        let bar = ProgressBar::new(0);
+        bar.set_style(
+            ProgressStyle::with_template("{elapsed_precise} {msg} [{bar:30}] {human_pos}/{human_len} turn states")
+                .expect("template")
+                .progress_chars("=> "),
+        );
+        Progress::Bar(bar)
+    }
+
+    fn update(&mut self, p: modlearn_verify::Progress) {
+        match self {
+            Progress::Quiet => {}
+            Progress::Bar(bar) => {
+                bar.set_message(p.stage);
+                bar.set_length(p.known);
+                bar.set_position(p.done);
+            }
+            Progress::Lines { started, last } => {
+                // A line per stage, and within one at most every LINE_EVERY.
+                if last.is_some_and(|(t, stage)| stage == p.stage && t.elapsed() < LINE_EVERY) {
+                    return;
+                }
+                *last = Some((Instant::now(), p.stage));
+                let secs = started.elapsed().as_secs_f64();
+                if p.stage == "exploring" {
+                    eprintln!(
+                        "verify: exploring, {} of the {} turn-boundary states found so far expanded ({secs:.0} s)",
+                        p.done, p.known
+                    );
+                } else {
+                    eprintln!("verify: {} over {} states ({secs:.0} s)", p.stage, p.states);
+                }
+            }
+        }
+    }
+
+    fn finish(&self) {
+        if let Progress::Bar(bar) = self {
+            bar.finish_and_clear();
+        }
+    }
 }
 
 /// Builds the deterministic controller named `name` for `world`.
@@ -133,25 +197,11 @@ pub fn main(args: VerifyArgs) -> Result<()> {
     };
     let options =
         Options { max_states: args.max_states, worst_case: !args.no_worst_case, witness: args.witness.is_some() };
-    let bar = ProgressBar::new(0);
-    if args.quiet || !std::io::stderr().is_terminal() {
-        bar.set_draw_target(ProgressDrawTarget::hidden());
-    }
-    bar.set_style(
-        ProgressStyle::with_template("{elapsed_precise} {msg} [{bar:30}] {human_pos}/{human_len} turn states")
-            .expect("template")
-            .progress_chars("=> "),
-    );
+    let mut progress = Progress::new(args.quiet);
     let started = std::time::Instant::now();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(args.threads).build()?;
-    let result = pool.install(|| {
-        verify(&problem, &options, &mut |p| {
-            bar.set_message(p.stage);
-            bar.set_length(p.known);
-            bar.set_position(p.done);
-        })
-    });
-    bar.finish_and_clear();
+    let result = pool.install(|| verify(&problem, &options, &mut |p| progress.update(p)));
+    progress.finish();
     let analysis = result.map_err(|e| anyhow::anyhow!("{e}"))?;
     let wall = started.elapsed().as_secs_f64();
     if let Some(path) = &args.witness {

@@ -98,3 +98,16 @@ fn results_on_stdout_logs_on_stderr() {
     let (o, _) = both(&["eval", "--policy", p(&run.join("policy.json")), "--episodes", "5"]);
     assert!(o.contains("reward"), "{o}");
 }
+
+/// `verify` shows its progress on stderr when stderr is not a terminal too
+/// (a line at the start and every few seconds), not on stdout, and not with --quiet.
+#[test]
+fn verify_progress_is_on_stderr_when_it_is_not_a_terminal() {
+    let out = modlearn(&["verify", "--controller", "hand-fast", "-n", "4"]);
+    assert!(out.status.success());
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(stderr.lines().any(|l| l.starts_with("verify: exploring")), "{stderr}");
+    assert!(!stdout.contains("verify: exploring"), "{stdout}");
+    let out = modlearn(&["verify", "--controller", "hand-fast", "-n", "4", "--quiet"]);
+    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+}
