@@ -8,6 +8,7 @@ mod limits;
 mod streams;
 mod train;
 mod verify;
+mod version;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
