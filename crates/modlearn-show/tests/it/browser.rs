@@ -28,23 +28,21 @@ const FLAGS: &[&str] = &[
     "--disable-quic",
 ];
 
-fn browser() -> Option<PathBuf> {
+/// Where the tests look for the browser.
+pub const WHERE: &str = "$MODLEARN_CHROMIUM, /usr/bin/chromium or /usr/bin/chromium-browser";
+
+/// The browser: `$MODLEARN_CHROMIUM`, else Debian's or Ubuntu's chromium.
+pub fn browser() -> Option<PathBuf> {
     if let Some(p) = std::env::var_os("MODLEARN_CHROMIUM") {
-        return Some(PathBuf::from(p));
+        return Some(PathBuf::from(p)).filter(|p| p.exists());
     }
     ["/usr/bin/chromium", "/usr/bin/chromium-browser"].iter().map(PathBuf::from).find(|p| p.exists())
 }
 
-/// The browser, or `None` after printing why the test is skipped.
-fn browser_or_skip(test: &str) -> Option<PathBuf> {
-    let found = browser();
-    if found.is_none() {
-        if std::env::var("MODLEARN_REQUIRE_BROWSER").is_ok_and(|v| v == "1") {
-            panic!("{test}: chromium is required (MODLEARN_REQUIRE_BROWSER=1) but /usr/bin/chromium is missing");
-        }
-        eprintln!("SKIP {test}: chromium is not installed (apt-get install -y chromium to run this test)");
-    }
-    found
+/// Whether a missing browser fails the tests (CI sets MODLEARN_REQUIRE_BROWSER=1)
+/// rather than leaving them ignored.
+pub fn required() -> bool {
+    std::env::var("MODLEARN_REQUIRE_BROWSER").is_ok_and(|v| v == "1")
 }
 
 struct TempDir(PathBuf);
@@ -284,9 +282,7 @@ fn picture_stats(bytes: Vec<u8>) -> (f64, f64, u32, u32) {
     (var, blue as f64 / lum.len() as f64, w, h)
 }
 
-#[test]
-fn viewer_draws_every_frame_of_a_real_episode() {
-    let Some(exe) = browser_or_skip("viewer_draws_every_frame_of_a_real_episode") else { return };
+pub fn viewer_draws_every_frame_of_a_real_episode(exe: &Path) {
     let dir = TempDir::new("viewer");
     let (trace, rec) = record(9, 30, 11);
     assert_eq!(trace.frame_count(), 271);
@@ -295,7 +291,7 @@ fn viewer_draws_every_frame_of_a_real_episode() {
     let file = dir.0.join("viewer.html");
     std::fs::write(&file, &page).unwrap();
 
-    let dom = chromium(&exe, &dir.0, &["--dump-dom".into()], &file, Duration::from_secs(120));
+    let dom = chromium(exe, &dir.0, &["--dump-dom".into()], &file, Duration::from_secs(120));
     let verdict = element_text(&dom, "verdict").unwrap_or_else(|| panic!("no verdict in the DOM:\n{dom}"));
     println!("in-browser check: {verdict}");
     assert!(verdict.starts_with("PASS"), "{verdict}");
@@ -311,7 +307,7 @@ fn viewer_draws_every_frame_of_a_real_episode() {
     let bad_page = html.replacen("</body>", &format!("{wrong}{CHECK}</body>"), 1);
     let bad_file = dir.0.join("sabotaged.html");
     std::fs::write(&bad_file, &bad_page).unwrap();
-    let dom = chromium(&exe, &dir.0, &["--dump-dom".into()], &bad_file, Duration::from_secs(120));
+    let dom = chromium(exe, &dir.0, &["--dump-dom".into()], &bad_file, Duration::from_secs(120));
     let verdict = element_text(&dom, "verdict").expect("a verdict");
     assert!(verdict.starts_with("FAIL") && verdict.contains("module 0 drawn at"), "{verdict}");
     assert!(verdict.contains("pixel of cell"), "{verdict}");
@@ -321,7 +317,7 @@ fn viewer_draws_every_frame_of_a_real_episode() {
     std::fs::write(&plain, &html).unwrap();
     let shot = dir.0.join("viewer.png");
     let args = [format!("--screenshot={}", shot.display()), "--window-size=1280,800".into()];
-    chromium(&exe, &dir.0, &args, &plain, Duration::from_secs(120));
+    chromium(exe, &dir.0, &args, &plain, Duration::from_secs(120));
     let (var, blue, w, h) = picture_stats(std::fs::read(&shot).expect("the screenshot"));
     println!("viewer screenshot: {w}x{h}, luminance variance {var:.0}, module-blue share {blue:.4}");
     assert_eq!((w, h), (1280, 800));
@@ -332,7 +328,7 @@ fn viewer_draws_every_frame_of_a_real_episode() {
     std::fs::write(&svg, render_svg(&trace, &SvgOptions::default()).data).unwrap();
     let shot = dir.0.join("svg.png");
     let args = [format!("--screenshot={}", shot.display()), "--window-size=600,400".into()];
-    chromium(&exe, &dir.0, &args, &svg, Duration::from_secs(120));
+    chromium(exe, &dir.0, &args, &svg, Duration::from_secs(120));
     let (var, blue, ..) = picture_stats(std::fs::read(&shot).expect("the SVG screenshot"));
     println!("SVG screenshot: luminance variance {var:.0}, module-blue share {blue:.4}");
     assert!(var > 100.0 && blue > 0.002, "blank SVG? variance {var}, blue {blue}");
@@ -403,17 +399,15 @@ fn busy_trace_text(n: usize, turns: u32) -> String {
     s
 }
 
-#[test]
-fn viewer_stays_responsive_on_long_episodes() {
-    let Some(exe) = browser_or_skip("viewer_stays_responsive_on_long_episodes") else { return };
+pub fn viewer_stays_responsive_on_long_episodes(exe: &Path) {
     let dir = TempDir::new("timing");
     // A real 1,000-turn episode (9 modules: 9,001 frames).
     let (long, _) = record(9, 1000, 5);
-    let v = time_viewer(&exe, &dir.0, "turns-1000", &long);
+    let v = time_viewer(exe, &dir.0, "turns-1000", &long);
     assert_eq!(v["frames"], 9001);
     // 10,000 modules, every one moving every turn, 20 turns (200,001 frames).
     let big = Trace::parse(&busy_trace_text(10_000, 20)).unwrap();
-    let w = time_viewer(&exe, &dir.0, "modules-10000", &big);
+    let w = time_viewer(exe, &dir.0, "modules-10000", &big);
     assert_eq!(w["frames"], 200_001);
     // Generous limits: they catch quadratic work, not a slow machine.
     for (v, limit) in [(&v, 5.0), (&w, 50.0)] {
