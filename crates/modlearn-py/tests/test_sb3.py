@@ -59,12 +59,13 @@ def test_adapter_infos_and_seed():
 
 
 def supersuit_env(num_cpus):
-    ss = pytest.importorskip("supersuit")
-    env = ss.pettingzoo_env_to_vec_env_v1(parallel_env(modules=4, turns=8, reward="global"))
-    venv = ss.concat_vec_envs_v1(env, 2, num_cpus=num_cpus, base_class="stable_baselines3")
-    # The documented fix: SuperSuit's ConcatVecEnv has no seed(), which PPO(seed=...) calls.
-    venv.venv.seed = lambda seed=None: venv.venv.reset(seed=seed) and None
-    return venv
+    pytest.importorskip("supersuit")
+    from modlearn.supersuit import concat_vec_envs
+
+    # The standard recipe through the package's helper: SuperSuit's ConcatVecEnv
+    # and ProcConcatVec have no seed(), which PPO(seed=...) calls (test_supersuit.py).
+    return concat_vec_envs(parallel_env(modules=4, turns=8, reward="global"), 4, num_cpus=num_cpus,
+                           base_class="stable_baselines3")
 
 
 @pytest.mark.parametrize("num_cpus", [0, 2])
