@@ -117,6 +117,15 @@ def main(argv: Optional[List[str]] = None) -> List[Dict[str, Any]]:
     p.add_argument("--storage", default=None, help="where Ray Tune keeps its results [default: ~/ray_results]")
     p.add_argument("--out", default=None, help="write the collected summaries here (JSON)")
     args = p.parse_args(argv)
+    if args.out:
+        # Made and checked before the sweep: a finished sweep must not be lost over its output path.
+        try:
+            os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+            with open(args.out + ".tmp", "w", encoding="utf-8"):
+                pass
+            os.remove(args.out + ".tmp")
+        except OSError as e:
+            sys.exit(f"error: cannot write {args.out}: {e}")
     base: Dict[str, Any] = {"algo": args.algo, "episodes": args.episodes}
     for kv in args.set:
         key, _, value = kv.partition("=")
@@ -142,8 +151,10 @@ def main(argv: Optional[List[str]] = None) -> List[Dict[str, Any]]:
             f"({agg['percent_of_t']:.1f}% of T), converged {agg['converged']}/{agg['seeds']}"
         )
     if args.out:
-        with open(args.out, "w", encoding="utf-8") as f:
+        os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+        with open(args.out + ".tmp", "w", encoding="utf-8") as f:
             json.dump(trials, f, indent=1)
+        os.replace(args.out + ".tmp", args.out)
     return trials
 
 

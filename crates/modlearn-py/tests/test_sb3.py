@@ -87,14 +87,17 @@ def test_the_ppo_example_writes_its_curve(tmp_path):
     spec = importlib.util.spec_from_file_location("ppo_sb3", REPO / "examples" / "ppo_sb3.py")
     example = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(example)
-    out = tmp_path / "curve.csv"
-    args = ["--worlds", "4", "--modules", "4", "--turns", "8", "--episodes", "8", "--batch-size", "64",
+    # A folder that does not exist yet (the issue: FileNotFoundError after the whole run).
+    out = tmp_path / "ppo" / "curve.csv"
+    args = ["--worlds", "4", "--modules", "4", "--turns", "8", "--episodes", "8",
             "--eval-worlds", "4", "--out", str(out), "--quiet"]
     summary = example.main(args)
     rows = list(csv.DictReader(out.open()))
     assert [int(r["episodes"]) for r in rows] == [4, 8]
     assert float(rows[-1]["wall_seconds"]) >= float(rows[-1]["rollout_seconds"]) > 0
-    saved = json.loads((tmp_path / "curve.json").read_text())
+    # The default minibatch divides the rollout (4 worlds x 4 modules x 8 turns = 128).
+    assert summary["settings"]["batch_size"] == 128
+    saved = json.loads((tmp_path / "ppo" / "curve.json").read_text())
     assert saved["final_greedy_reward"] == summary["final_greedy_reward"] == float(rows[-1]["greedy_reward"])
     assert saved["settings"]["timing"] == "turn-start"
 
