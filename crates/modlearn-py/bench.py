@@ -129,10 +129,10 @@ def sb3_benches(quick: bool) -> None:
         return
 
     def supersuit_env():
-        env = ss.pettingzoo_env_to_vec_env_v1(parallel_env(reward="global"))
-        venv = ss.concat_vec_envs_v1(env, 64, num_cpus=0, base_class="stable_baselines3")
-        venv.venv.seed = lambda seed=None: venv.venv.reset(seed=seed) and None
-        return venv
+        # SuperSuit's recipe through the package's helper (SuperSuit's env has no seed(); docs/python.md).
+        from modlearn.supersuit import concat_vec_envs
+
+        return concat_vec_envs(parallel_env(reward="global"), 64, num_cpus=0, base_class="stable_baselines3")
 
     w, c = bench_sb3_rollouts(supersuit_env, 1)
     print(f"SB3 PPO rollouts, MlpPolicy, SuperSuit (parallel_env, concat_vec_envs_v1 x 64, num_cpus=0): "

@@ -113,6 +113,18 @@ def test_a_failed_build_closes_its_workers(monkeypatch):
     assert no_workers_left()
 
 
+def test_sb3_missing_is_said_before_any_worker_starts():
+    try:
+        import stable_baselines3  # noqa: F401
+    except ImportError:
+        pass
+    else:
+        pytest.skip("stable-baselines3 is installed")
+    with pytest.raises(ImportError, match="pip install stable-baselines3"):
+        copies(2, base_class="stable_baselines3")
+    assert no_workers_left()
+
+
 def test_a_bad_base_class_starts_nothing():
     with pytest.raises(ValueError, match="base_class"):
         copies(2, base_class="stable_baselines")

@@ -65,7 +65,11 @@ def concat_vec_envs(env: Any, num_copies: int, num_cpus: int = 0, base_class: st
     wrapper = None
     if base_class == "stable_baselines3":
         # Imported before any worker starts: a missing SB3 is an ImportError with nothing to clean up.
-        from supersuit.vector.sb3_vector_wrapper import SB3VecEnvWrapper as wrapper
+        try:
+            from supersuit.vector.sb3_vector_wrapper import SB3VecEnvWrapper as wrapper
+        except ImportError as e:
+            raise ImportError(f"base_class='stable_baselines3' needs stable-baselines3 ({e}): "
+                              "pip install stable-baselines3") from e
     if isinstance(env, ParallelEnv):
         env = ss.pettingzoo_env_to_vec_env_v1(env)
     inner = ss.concat_vec_envs_v1(env, num_copies, num_cpus=num_cpus, base_class="gymnasium")
