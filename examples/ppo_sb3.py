@@ -143,13 +143,13 @@ def greedy_eval(model: Any, worlds: int, seed: int, world: Dict[str, Any], obs_f
 
 def main(argv: Optional[List[str]] = None) -> Dict[str, Any]:
     a = parse(argv)
-    prepare_output(a.out)
     try:
         import torch
         from stable_baselines3 import PPO
         from stable_baselines3.common.callbacks import BaseCallback
     except ImportError as e:
         sys.exit(f"this example needs stable-baselines3 and torch ({e}): pip install stable-baselines3")
+    prepare_output(a.out)
     from modlearn.sb3 import DistinctObsPolicy, ModuleVecEnv
 
     torch.set_num_threads(a.torch_threads)
