@@ -67,6 +67,7 @@ enum Command {
 /// Runs the command line: parses the arguments, runs the command, and exits
 /// with status 1 and one `error:` line if it fails.
 pub fn main() {
+    restore_broken_pipe_signal();
     ignore_file_size_signal();
     let cli = Cli::parse();
     modlearn_run::set_front_end(modlearn_run::FrontEnd::Cli { max_memory: cli.max_memory });
@@ -99,5 +100,21 @@ fn ignore_file_size_signal() {
     // any thread exists, has no other effect.
     unsafe {
         libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+    }
+}
+
+/// Gives SIGPIPE back its default action, as every Unix tool has it: the
+/// Rust runtime ignores it, so a write to a closed pipe (`modlearn rules P
+/// --json | head -1`) would fail and `println!` panic; with the default the
+/// process ends quietly at that write (status 141 in a shell). Files are
+/// written to a temporary name and renamed, so an ended process leaves no
+/// half-written result.
+fn restore_broken_pipe_signal() {
+    #[cfg(unix)]
+    // SAFETY: setting a signal's disposition to SIG_DFL at start-up, before
+    // any thread exists and before any handler is installed, has no other
+    // effect.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }

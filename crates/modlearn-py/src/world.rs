@@ -43,6 +43,12 @@ pub fn text_of(key: &str, value: &Bound<'_, PyAny>) -> PyResult<String> {
     if let Ok(v) = value.extract::<Vec<u64>>() {
         return Ok(v.iter().map(u64::to_string).collect::<Vec<_>>().join(","));
     }
+    if let Ok(v) = value.extract::<Vec<String>>() {
+        return Ok(v.join(","));
+    }
+    if let Ok((x, y)) = value.extract::<(i64, i64)>() {
+        return Ok(format!("{x},{y}"));
+    }
     Err(PyTypeError::new_err(format!("{key}: {} is not a value of this option", value.repr()?)))
 }
 
@@ -123,6 +129,7 @@ pub fn world_keys() -> Vec<(&'static str, &'static str, Vec<&'static str>)> {
             WorldKey::UInt => (*k, "uint", Vec::new()),
             WorldKey::Choice(names) => (*k, "choice", names.to_vec()),
             WorldKey::Scenario => (*k, "scenario", Vec::new()),
+            WorldKey::Text => (*k, "text", Vec::new()),
         })
         .collect()
 }

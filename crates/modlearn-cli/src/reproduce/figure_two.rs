@@ -95,6 +95,12 @@ fn compare(who: &str, p: &Pair) -> String {
     )
 }
 
+/// The progress steps of one [`run`]: two families, each trained from θ = 0
+/// at every size of the schedule but 9 (Table I's run).
+pub(super) fn steps() -> usize {
+    2 * SCHEDULE.iter().filter(|&&n| n != 9).count()
+}
+
 /// Figure 2 for one motion model; returns its report paragraph.
 pub(super) fn run(ctx: &mut Ctx, table: &TableOne, seeds: u64) -> Result<String> {
     let motion = table.motion;
@@ -134,6 +140,7 @@ pub(super) fn run(ctx: &mut Ctx, table: &TableOne, seeds: u64) -> Result<String>
             ],
             log_y: true,
             log_x: false,
+            x_ticks: Vec::new(),
             legend: SeriesLabelPosition::UpperLeft,
         },
         &ctx.plot(&format!("fig2_convergence_vs_modules_{tag}")),

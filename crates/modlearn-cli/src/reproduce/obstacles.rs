@@ -52,6 +52,12 @@ pub(super) struct Obstacles {
     pub terrain: Terrain,
 }
 
+/// The progress steps of [`run`]: four runs on the course, then the terrain
+/// generalist and its evaluation.
+pub(super) fn steps() -> usize {
+    4 + 2
+}
+
 pub(super) fn run(ctx: &mut Ctx, seeds: u64, flat: &[SeedRun]) -> Result<Obstacles> {
     let p = ctx.profile;
     let sc = Scenario::parse("obstacle-course", OBSTACLE_COURSE)?;
@@ -254,6 +260,7 @@ pub(super) fn section(ctx: &Ctx, o: &Obstacles) -> Result<String> {
             series: curves,
             log_y: false,
             log_x: false,
+            x_ticks: Vec::new(),
             legend: SeriesLabelPosition::LowerRight,
         },
         &ctx.plot("sectionVC_obstacles"),

@@ -148,6 +148,12 @@ fn combined(outcomes: &[Outcome]) -> Setting {
     Setting { factor: "combined", level: levels.join(", "), spec, learn }
 }
 
+/// The progress steps of [`run`]: a run per setting of GAPS and DGAPS,
+/// GAPS's combined setting, the long budget and the invariance pair.
+pub(super) fn steps() -> usize {
+    settings(Algo::Gaps).len() + 1 + settings(Algo::Dgaps).len() + 1 + 2
+}
+
 pub(super) fn run(ctx: &mut Ctx, gaps: &[SeedRun], dgaps: &[SeedRun]) -> Result<Sensitivity> {
     let p = ctx.profile;
     let s = p.sensitivity_seeds as usize;
@@ -356,6 +362,7 @@ pub(super) fn section(ctx: &Ctx, s: &Sensitivity) -> Result<String> {
             ],
             log_y: false,
             log_x: true,
+            x_ticks: Vec::new(),
             legend: SeriesLabelPosition::UpperRight,
         },
         &ctx.plot("sensitivity_step"),
@@ -368,6 +375,7 @@ pub(super) fn section(ctx: &Ctx, s: &Sensitivity) -> Result<String> {
             series: vec![Series { name: "GAPS".into(), points: block_curve(&s.long, 1000) }],
             log_y: false,
             log_x: false,
+            x_ticks: Vec::new(),
             legend: SeriesLabelPosition::LowerRight,
         },
         &ctx.plot("sensitivity_budget"),

@@ -5,8 +5,10 @@ mod errors;
 mod family;
 mod learning;
 mod limits;
+mod streams;
 mod train;
 mod verify;
+mod version;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

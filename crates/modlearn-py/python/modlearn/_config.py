@@ -28,6 +28,10 @@ LEARN_OPTIONS = tuple(_learn_options())
 #: The learning keys of ``modlearn train``: the options, and ``preset``.
 LEARN_KEYS = tuple(o[0] for o in LEARN_OPTIONS) + ("preset",)
 
+#: World keys written as a flag's text, or as Python values: ``sensors`` as
+#: ``"gradient8,target"`` or a list of names, ``goal`` as ``"12,0"`` or ``(12, 0)``.
+_TEXT_KEYS = {k for k, kind, _ in _WORLD if kind == "text"}
+
 _STR_KEYS = {k for k, kind, _ in _WORLD if kind == "choice"} | {
     o[0] for o in LEARN_OPTIONS if o[2] in ("choice", "str")
 } | {"preset"}
@@ -167,9 +171,20 @@ def typed(config: Dict[str, Any]) -> Dict[str, Any]:
             out[key] = scenario_source(value)
         elif key in _LIST_KEYS:
             out[key] = uint_list(key, value)
+        elif key in _TEXT_KEYS:
+            out[key] = text_value(key, value)
         else:
             out[key] = value
     return out
+
+
+def text_value(key: str, value: Any) -> str:
+    """A value in its flag's text: a str as it is, a list of names or numbers joined by commas."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (list, tuple)) and all(isinstance(v, (str, int)) and not isinstance(v, bool) for v in value):
+        return ",".join(str(v) for v in value)
+    raise TypeError(f"{key} must be a str or a list, not {type(value).__name__} ({value!r})")
 
 
 def uint_list(key: str, value: Any) -> List[int]:
