@@ -38,14 +38,34 @@ pub fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
     bar
 }
 
-/// The progress bar as the seed loop's watcher.
-struct Bar<'a>(&'a ProgressBar);
+/// The progress bar as the seed loop's watcher; where the bar is hidden
+/// because stderr is not a terminal (a log, a batch job) and the run is not
+/// quiet, a line every [`LOG_EVERY`] instead.
+struct Bar<'a> {
+    bar: &'a ProgressBar,
+    /// When the last line was written, if lines are written.
+    lines: Option<std::sync::Mutex<std::time::Instant>>,
+}
+
+/// How often a run logs its progress when stderr is not a terminal.
+const LOG_EVERY: std::time::Duration = std::time::Duration::from_secs(10);
 
 impl SeedWatcher for Bar<'_> {
     fn advanced(&self, seed: u64, episodes: u64, mean: Option<f64>) {
-        self.0.inc(episodes);
+        self.bar.inc(episodes);
         if let Some(m) = mean {
-            self.0.set_message(format!("seed {seed}: block mean reward {m:.2}"));
+            self.bar.set_message(format!("seed {seed}: block mean reward {m:.2}"));
+        }
+        if let (Some(last), Some(m)) = (&self.lines, mean) {
+            let mut last = last.lock().unwrap_or_else(|e| e.into_inner());
+            if last.elapsed() >= LOG_EVERY {
+                *last = std::time::Instant::now();
+                let (done, total) = (self.bar.position(), self.bar.length().unwrap_or(0).max(1));
+                eprintln!(
+                    "{done}/{total} episodes ({:.0}%), seed {seed}: block mean reward {m:.2}",
+                    100.0 * done as f64 / total as f64
+                );
+            }
         }
     }
 }
@@ -58,10 +78,22 @@ pub fn train_seeds(
     bar: ProgressBar,
     stop_after: Option<u64>,
 ) -> Result<Option<Vec<SeedRun>>> {
+    train_seeds_logged(cfg, dir, bar, stop_after, false)
+}
+
+/// [`train_seeds`]; `log`: a progress line every [`LOG_EVERY`] where the bar is hidden.
+fn train_seeds_logged(
+    cfg: &ResolvedTrain,
+    dir: Option<&Path>,
+    bar: ProgressBar,
+    stop_after: Option<u64>,
+    log: bool,
+) -> Result<Option<Vec<SeedRun>>> {
     let folder = dir.map(RunFolder::new);
+    let lines = (log && bar.is_hidden()).then(|| std::sync::Mutex::new(std::time::Instant::now()));
     let seeds = SeedLoop {
         store: folder.as_ref().map(|f| f as &dyn modlearn_run::CheckpointStore),
-        watcher: &Bar(&bar),
+        watcher: &Bar { bar: &bar, lines },
         stop: &STOP,
         stop_after,
     };
@@ -113,11 +145,12 @@ pub fn main(args: TrainArgs) -> Result<()> {
         }
         eprintln!("\ninterrupted: writing checkpoints (Ctrl-C again to quit at once)");
     });
-    let runs = train_seeds(
+    let runs = train_seeds_logged(
         &cfg,
         Some(&dir),
         progress_bar(cfg.run.episodes.saturating_mul(cfg.run.seeds.len() as u64), args.quiet),
         args.stop_after,
+        !args.quiet,
     )?;
     let Some(runs) = runs else {
         eprintln!("stopped; continue with `modlearn train --resume {}`", dir.display());

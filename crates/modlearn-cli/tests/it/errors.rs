@@ -69,3 +69,46 @@ fn existing_output_is_never_overwritten() {
     assert!(fails(&["train", "--episodes", "100", "--out", p(&dir)]).contains("--resume"));
     assert_eq!(before, std::fs::read(dir.join("summary.json")).unwrap());
 }
+
+/// Negative numbers reach the project's own checks (issue 26: `--modules -3`
+/// used to be "unexpected argument '-3'").
+#[test]
+fn negative_numbers_reach_the_checks() {
+    for (args, want) in [
+        (&["run", "--modules", "-3"][..], "`-3` is not a robot size"),
+        (&["run", "--turns", "-3"][..], "`-3` is not a number of turns"),
+        (&["run", "--episodes", "-3"][..], "`-3` is not a number of episodes"),
+        (&["train", "--episodes", "-3", "--out", "/nonexistent/x"][..], "`-3` is not a whole number of episodes"),
+        (&["train", "--alpha-decay", "-3", "--out", "/nonexistent/x"][..], "`-3` is not a whole number"),
+    ] {
+        let err = fails(args);
+        assert!(err.contains(want) && !err.contains("unexpected argument"), "{args:?}: {err}");
+    }
+    assert!(fails(&["train", "--alpha", "-1", "--out", "/nonexistent/x"]).contains("invalid alpha = -1"));
+}
+
+/// `run` says which controller ran in which world (issue 26: it named neither
+/// the scenario nor the observations).
+#[test]
+fn run_names_the_controller_and_the_world() {
+    let dir = temp_dir("names");
+    let s = dir.join("course.txt");
+    std::fs::write(&s, "turns = 20\nooo...#\nooo...#\n").unwrap();
+    let out = ok(&["run", "--scenario", p(&s), "--episodes", "3"]);
+    assert!(out.contains("of `random` on ") && out.contains("course.txt"), "{out}");
+    assert!(out.contains("ternary observations"), "{out}");
+    assert!(ok(&["run", "--episodes", "3"]).contains("on flat ground"));
+}
+
+/// A binary policy on an obstacle course names the way out (issue 26).
+#[test]
+fn a_binary_policy_on_a_ternary_world_names_the_conversion() {
+    let dir = temp_dir("convert");
+    let out = dir.join("train");
+    ok(&["train", "--episodes", "100", "-q", "--out", p(&out)]);
+    let s = dir.join("course.txt");
+    std::fs::write(&s, "ooo...#\nooo...#\n").unwrap();
+    let policy = format!("policy:{}", p(&out.join("policy.json")));
+    let err = fails(&["run", "--controller", &policy, "--scenario", p(&s)]);
+    assert!(err.contains("modlearn policy convert --to ternary"), "{err}");
+}
