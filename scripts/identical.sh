@@ -16,6 +16,9 @@ courses="$work/courses"
 obst="$here/crates/modlearn-py/tests/data/obstacles.txt"
 [ -f "$obst" ] || obst="$courses/$(ls "$courses" | head -n 1)"
 
+# (run/eval JSON: the task keys every record has since SPEC v3, `task`,
+# `success_rate` and `turns_to_success`, are left out, so that builds from
+# before them compare too.)
 # name|flags (each run: 2 seeds, short)
 configs=(
   "gaps|--algo gaps -k 1500"
@@ -79,11 +82,11 @@ run_all() {
   # run / eval / rules
   local strip_wall='del(.wall_seconds)'
   for ctrl in random hand-fast hand-shape "policy:$out/gaps/policy.json" "greedy:$out/dgaps/policy.json"; do
-    "$bin" run --controller "$ctrl" -k 200 --seed 3 --json | python3 -c 'import json,sys; d=json.load(sys.stdin); d.pop("wall_seconds",None); d["controller"]=d["controller"].replace(sys.argv[1],""); print(json.dumps(d,sort_keys=True))' "$out/" >>"$out/run.jsonl"
+    "$bin" run --controller "$ctrl" -k 200 --seed 3 --json | python3 -c 'import json,sys; d=json.load(sys.stdin); d.pop("wall_seconds",None); [d.pop(k,None) for k in ("task","success_rate","turns_to_success")]; d["controller"]=d["controller"].replace(sys.argv[1],""); print(json.dumps(d,sort_keys=True))' "$out/" >>"$out/run.jsonl"
   done
   "$bin" run --controller hand-fast -k 1 --seed 4 --trace "$out/trace.jsonl" >/dev/null
   "$bin" run --controller hand-fast --modules 4,9 -k 100 --json | python3 -c 'import json,sys; d=json.load(sys.stdin); [x.pop("wall_seconds",None) for x in (d if isinstance(d,list) else [d])]; print(json.dumps(d,sort_keys=True))' >>"$out/run.jsonl"
-  "$bin" eval --policy "$out/gaps-best/policy.json" -k 200 --json | python3 -c 'import json,sys; d=json.load(sys.stdin); d.pop("wall_seconds",None); d.pop("controller",None); print(json.dumps(d,sort_keys=True))' >>"$out/eval.jsonl"
+  "$bin" eval --policy "$out/gaps-best/policy.json" -k 200 --json | python3 -c 'import json,sys; d=json.load(sys.stdin); d.pop("wall_seconds",None); d.pop("controller",None); [d.pop(k,None) for k in ("task","success_rate","turns_to_success")]; print(json.dumps(d,sort_keys=True))' >>"$out/eval.jsonl"
   "$bin" eval --policy "$out/family-courses/policy.json" --scenario "$courses" -k 50 --json | python3 -c 'import json,sys; d=json.load(sys.stdin); [x.pop("wall_seconds",None) or x.pop("controller",None) for x in d]; print(json.dumps(d,sort_keys=True))' >>"$out/eval.jsonl"
   "$bin" rules "$out/gaps-best/policy.json" --json >"$out/rules.json"
   "$bin" rules "$out/gaps-best/policy.json" --format rules >"$out/rules.rules"

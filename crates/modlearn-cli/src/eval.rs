@@ -56,6 +56,11 @@ pub fn main(args: EvalArgs) -> Result<()> {
         world_args.turns = world_args.turns.or(Some(t.turns));
         world_args.timing = world_args.timing.or(Some(t.timing));
     }
+    // Its sensors are part of what its observations mean; its task is what it learned.
+    world_args.sensors = world_args.sensors.or(Some(policy.sensors));
+    if world_args.scenario.is_empty() && !policy.task.is_locomotion() {
+        world_args.task = world_args.task.or(Some(policy.task));
+    }
     // A shared table runs at any size, but the size it learned at is the
     // one a user evaluates unless told otherwise (a 16-module policy
     // silently scored on 9 modules misleads).
@@ -83,7 +88,7 @@ pub fn main(args: EvalArgs) -> Result<()> {
     check_items("episodes' rewards", args.episodes as u64, 8)?;
     let mut ctrl = policy.controller(&world, mode)?;
     let run = run_episodes(&mut world, &mut ctrl, args.episodes, args.seed, false, None)?;
-    let record = RunRecord::new(&resolved.config, world.len(), &name, args.seed, &run.rewards, run.wall_seconds);
+    let record = RunRecord::of(&resolved.config, world.len(), &name, args.seed, &run);
     print_record(&record, world_args.scenario.first().and_then(|p| p.to_str()), args.json);
     Ok(())
 }
@@ -97,7 +102,7 @@ fn eval_rules(args: &EvalArgs, path: &std::path::Path) -> Result<()> {
     let mut world = resolved.world()?;
     let mut ctrl = rules_table(path, &world)?;
     let run = run_episodes(&mut world, &mut ctrl, args.episodes, args.seed, false, None)?;
-    let record = RunRecord::new(&resolved.config, world.len(), &name, args.seed, &run.rewards, run.wall_seconds);
+    let record = RunRecord::of(&resolved.config, world.len(), &name, args.seed, &run);
     print_record(&record, world_args.scenario.first().and_then(|p| p.to_str()), args.json);
     Ok(())
 }

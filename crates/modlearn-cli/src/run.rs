@@ -80,8 +80,7 @@ pub fn main(args: RunArgs) -> Result<()> {
     if let (Some(path), Some(bytes)) = (&args.trace, &run.trace) {
         write_atomic(path, bytes)?;
     }
-    let record =
-        RunRecord::new(&resolved.config, world.len(), &args.controller, args.seed, &run.rewards, run.wall_seconds);
+    let record = RunRecord::of(&resolved.config, world.len(), &args.controller, args.seed, &run);
     print_record(&record, world_args.scenario.first().map(|p| p.to_str().unwrap_or("the scenario")), args.json);
     Ok(())
 }

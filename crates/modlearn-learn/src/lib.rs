@@ -68,6 +68,7 @@ mod qlearn;
 mod rules;
 pub mod stats;
 mod summary;
+mod task_stats;
 mod trainer;
 mod warm_start;
 mod world_spec;
@@ -98,6 +99,7 @@ pub use policy_file::{
 pub use qlearn::QLearning;
 pub use rules::{ExtractedRule, extract_rules, rules_to_table};
 pub use summary::{Aggregate, FamilyEntry, SeedRun, TrainSummary, final_mean_reward, mean_std, verdict_name};
+pub use task_stats::{TaskRecord, TaskStats, median};
 pub use trainer::{
     CHECKPOINT_FORMAT, CHECKPOINT_VERSION, Checkpoint, EpisodeDone, StageReport, TrainWorlds, Trainer, TrainerBuilder,
 };

@@ -6,6 +6,7 @@ use crate::config::LearnConfig;
 use crate::convergence::Convergence;
 use crate::family::WorldFamily;
 use crate::policy_file::PolicyFile;
+use crate::task_stats::TaskStats;
 use crate::trainer::{StageReport, Trainer};
 use crate::world_spec::WorldSpec;
 use modlearn_sim::percent_of_t;
@@ -29,9 +30,14 @@ pub fn mean_std(xs: &[f64]) -> (f64, f64) {
 /// SPEC section 9's `L`: the mean reward of the last `K` blocks of `W`
 /// episodes, or of all episodes if there are fewer.
 pub fn final_mean_reward(rewards: &[f64], learn: &LearnConfig) -> f64 {
-    let n = (learn.convergence.block * learn.convergence.plateau_blocks).min(rewards.len()).max(1);
-    let tail = &rewards[rewards.len().saturating_sub(n)..];
+    let tail = &rewards[final_window(rewards.len(), learn)..];
     tail.iter().sum::<f64>() / tail.len().max(1) as f64
+}
+
+/// Where the last `K` blocks of `W` episodes of `episodes` begin (0 if there are fewer).
+fn final_window(episodes: usize, learn: &LearnConfig) -> usize {
+    let n = (learn.convergence.block * learn.convergence.plateau_blocks).min(episodes).max(1);
+    episodes.saturating_sub(n)
 }
 
 /// The verdict's name in summaries.
@@ -68,6 +74,10 @@ pub struct SeedRun {
     /// IGAPS stages (empty for the other algorithms).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub stages: Vec<StageReport>,
+    /// Tasks but `locomotion`: the task's figures over the last `K` blocks
+    /// (the episodes of `final_mean_reward`).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub task: Option<TaskStats>,
     /// Every episode's global reward.
     #[serde(skip)]
     pub rewards: Vec<f64>,
@@ -82,6 +92,10 @@ impl SeedRun {
         let report = trainer.convergence();
         let rewards = trainer.rewards().to_vec();
         let final_mean = final_mean_reward(&rewards, trainer.config());
+        let records = trainer.task_records();
+        let window = final_window(records.len(), trainer.config());
+        let task_kind = trainer.spec().config.task;
+        let task = (!task_kind.is_locomotion()).then(|| TaskStats::of(task_kind, &records[window..]));
         SeedRun {
             seed: trainer.seed(),
             converged: report.convergence.is_converged(),
@@ -93,6 +107,7 @@ impl SeedRun {
             wall_seconds,
             actions_per_sec,
             stages: trainer.stages().to_vec(),
+            task,
             rewards,
             policy: Some(trainer.policy()),
         }
@@ -117,6 +132,9 @@ pub struct Aggregate {
     pub episodes_to_convergence_mean: Option<f64>,
     /// Their standard deviation.
     pub episodes_to_convergence_std: Option<f64>,
+    /// Tasks but `locomotion`: the mean over seeds of each task figure.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub task: Option<TaskStats>,
 }
 
 /// `summary.json`.
@@ -181,6 +199,10 @@ impl TrainSummary {
                 percent_of_t: finite(percent_of_t(fm, turns)),
                 episodes_to_convergence_mean: finite(cm),
                 episodes_to_convergence_std: finite(cs),
+                task: (!spec.config.task.is_locomotion()).then(|| {
+                    let each: Vec<TaskStats> = runs.iter().filter_map(|r| r.task).collect();
+                    TaskStats::mean(spec.config.task, &each)
+                }),
             },
             family: None,
         }

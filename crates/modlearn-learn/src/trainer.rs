@@ -14,6 +14,7 @@ use crate::options::{Init, LastStage, StageEnd, StageRestart};
 use crate::policy::BoltzmannTable;
 use crate::policy_file::{POLICY_FORMAT, POLICY_VERSION, PolicyFile, PolicyTable, TableKind};
 use crate::qlearn::QLearning;
+use crate::task_stats::TaskRecord;
 use crate::warm_start::{StartTables, start_from_policy, start_from_rules};
 use crate::world_spec::WorldSpec;
 
@@ -99,6 +100,8 @@ pub struct Trainer {
     rng: SimRng,
     learner: Learner,
     rewards: Vec<f64>,
+    /// Tasks but `locomotion`: every episode's success, turns, moves and measure.
+    task_records: Vec<TaskRecord>,
     actions: u64,
     igaps: Option<Igaps>,
     /// The other worlds of a family (`None` for one world).
@@ -193,6 +196,7 @@ impl Trainer {
             rng: rng_from_seed(seed),
             learner,
             rewards: Vec::new(),
+            task_records: Vec::new(),
             actions: 0,
             igaps,
             family: None,
@@ -240,6 +244,12 @@ impl Trainer {
     /// robot size the episode ran with: see [`Trainer::stages`]).
     pub fn rewards(&self) -> &[f64] {
         &self.rewards
+    }
+
+    /// Tasks but `locomotion`: every episode's success, turns, moves and
+    /// final measure, in order (empty for `locomotion`).
+    pub fn task_records(&self) -> &[TaskRecord] {
+        &self.task_records
     }
 
     /// Module-actions executed.
@@ -294,6 +304,9 @@ impl Trainer {
         let modules = self.world.len();
         self.actions += modules as u64 * summary.turns as u64;
         self.rewards.push(summary.reward);
+        if !self.spec.config.task.is_locomotion() {
+            self.task_records.push(TaskRecord::of(&summary, &self.world));
+        }
         let stage = self.igaps.as_ref().map(|g| g.stages.len() - 1);
         if self.igaps.is_some() {
             self.igaps_bookkeeping();

@@ -198,7 +198,7 @@ pub fn run(
     let stop = AtomicBool::new(false);
     let out = detached(py, &stop, || run_episodes(&mut w, ctrl.as_mut(), episodes, seed, trace, Some(&stop)))?
         .map_err(layer_error)?;
-    let record = RunRecord::new(&resolved.config, w.len(), &controller_name, seed, &out.rewards, out.wall_seconds);
+    let record = RunRecord::of(&resolved.config, w.len(), &controller_name, seed, &out);
     let mut v = record.to_json();
     v["rewards"] = serde_json::json!(out.rewards);
     let trace_text = out.trace.map(|b| String::from_utf8(b).unwrap_or_default());

@@ -7,7 +7,7 @@
 //! the one-world result for that world.
 
 use anyhow::{Context, Result};
-use modlearn_learn::mean_std;
+use modlearn_learn::{TaskRecord, TaskStats, mean_std};
 use modlearn_sim::{Controller, TraceWriter, World, WorldConfig, percent_of_t, rng_from_seed};
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -24,6 +24,8 @@ pub struct Episodes {
     pub wall_seconds: f64,
     /// The first episode's trace (SPEC section 11), if asked for.
     pub trace: Option<Vec<u8>>,
+    /// Every episode's success, turns, moves and task measure.
+    pub records: Vec<TaskRecord>,
 }
 
 /// Runs `episodes` episodes of `controller` in `world` from `rng_from_seed(seed)`,
@@ -39,17 +41,22 @@ pub fn run_episodes(
 ) -> Result<Episodes> {
     let mut rng = rng_from_seed(seed);
     let mut rewards = Vec::with_capacity(episodes);
+    let mut records = Vec::with_capacity(episodes);
     let started = Instant::now();
     let mut trace_bytes = None;
     if trace && episodes > 0 {
         let mut tw = TraceWriter::new(Vec::new());
-        rewards.push(world.run_episode(controller, &mut rng, &mut tw).reward);
+        let summary = world.run_episode(controller, &mut rng, &mut tw);
+        rewards.push(summary.reward);
+        records.push(TaskRecord::of(&summary, world));
         trace_bytes = Some(tw.finish().context("writing the trace")?);
     }
     while rewards.len() < episodes && !stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
-        rewards.push(world.run_episode(controller, &mut rng, &mut ()).reward);
+        let summary = world.run_episode(controller, &mut rng, &mut ());
+        rewards.push(summary.reward);
+        records.push(TaskRecord::of(&summary, world));
     }
-    Ok(Episodes { rewards, wall_seconds: started.elapsed().as_secs_f64(), trace: trace_bytes })
+    Ok(Episodes { rewards, wall_seconds: started.elapsed().as_secs_f64(), trace: trace_bytes, records })
 }
 
 /// What `run --json` and `eval --json` print for one world.
@@ -81,9 +88,22 @@ pub struct RunRecord {
     pub std_percent_of_t: Option<f64>,
     /// Seconds the episodes took.
     pub wall_seconds: f64,
+    /// The task's figures (SPEC v3 section 13): `task`, `success_rate` and
+    /// `turns_to_success` for every task (`null` without a success), and
+    /// the task's own (`final_height`, `final_overlap`, `moves_to_success`,
+    /// `final_distance`).
+    #[serde(flatten)]
+    pub task: TaskStats,
 }
 
 impl RunRecord {
+    /// The record of the episodes `run` of `controller` in a world of `modules` modules.
+    pub fn of(config: &WorldConfig, modules: usize, controller: &str, seed: u64, run: &Episodes) -> RunRecord {
+        let mut r = RunRecord::new(config, modules, controller, seed, &run.rewards, run.wall_seconds);
+        r.task = TaskStats::of(config.task, &run.records);
+        r
+    }
+
     /// The record of `rewards` of `controller` in a world of `modules` modules.
     pub fn new(
         config: &WorldConfig,
@@ -111,6 +131,7 @@ impl RunRecord {
             percent_of_t: percent_of_t(mean, turns),
             std_percent_of_t: std.map(|s| percent_of_t(s, turns)),
             wall_seconds,
+            task: TaskStats::of(config.task, &[]),
         }
     }
 
@@ -131,12 +152,21 @@ impl RunRecord {
             ),
             None => format!("reward {mean:.3} ({:.1}% of T; one episode, so no spread)", percent_of_t(mean, turns)),
         };
+        let reward = match (self.task.success_rate, self.task.turns_to_success) {
+            (Some(rate), Some(t)) => format!("{reward}; success {:.1}% in {t:.1} turns on average", 100.0 * rate),
+            (Some(rate), None) => format!("{reward}; success {:.1}%", 100.0 * rate),
+            _ => match self.task.final_height {
+                Some(h) => format!("{reward}; final height {h:.2}"),
+                None => reward,
+            },
+        };
         format!(
-            "{} episode{} of `{}` on {}, {} modules, T = {}, {} motion, {} observations, {} timing: {reward}",
+            "{} episode{} of `{}` on {}{}, {} modules, T = {}, {} motion, {} observations, {} timing: {reward}",
             self.episodes,
             if self.episodes == 1 { "" } else { "s" },
             self.controller,
             world.unwrap_or("flat ground"),
+            if self.task.task == "locomotion" { String::new() } else { format!(" ({} task)", self.task.task) },
             self.modules,
             turns,
             self.motion,
@@ -154,6 +184,8 @@ pub struct FamilyRow {
     pub modules: usize,
     /// Every episode's reward.
     pub rewards: Vec<f64>,
+    /// Every episode's task record.
+    pub records: Vec<TaskRecord>,
 }
 
 /// Runs `episodes` episodes on each world with the controller `make` builds
@@ -171,7 +203,7 @@ pub fn family_rows(
             let mut world = m.resolved.world().with_context(|| m.describe())?;
             let mut ctrl = make(&world).with_context(|| m.describe())?;
             let run = run_episodes(&mut world, ctrl.as_mut(), episodes, seed, false, None)?;
-            Ok(FamilyRow { scenario: m.name(), modules: world.len(), rewards: run.rewards })
+            Ok(FamilyRow { scenario: m.name(), modules: world.len(), rewards: run.rewards, records: run.records })
         })
         .collect()
 }
@@ -193,7 +225,7 @@ pub fn family_json(
         .iter()
         .map(|r| {
             let (m, s) = mean_std(&r.rewards);
-            serde_json::json!({
+            let mut row = serde_json::json!({
                 "row": "world",
                 "scenario": r.scenario,
                 "modules": r.modules,
@@ -208,10 +240,13 @@ pub fn family_json(
                 "std_reward": s,
                 "percent_of_t": percent_of_t(m, turns),
                 "std_percent_of_t": percent_of_t(s, turns),
-            })
+            });
+            add_task(&mut row, &TaskStats::of(config.task, &r.records), config);
+            row
         })
         .collect();
-    out.push(serde_json::json!({
+    let each: Vec<TaskStats> = rows.iter().map(|r| TaskStats::of(config.task, &r.records)).collect();
+    let mut mean_row = serde_json::json!({
         "row": "mean",
         "scenario": null,
         "modules": null,
@@ -223,8 +258,23 @@ pub fn family_json(
         "mean_reward": mean,
         "std_reward": if spread.is_finite() { Some(spread) } else { None },
         "percent_of_t": percent_of_t(mean, turns),
-    }));
+    });
+    add_task(&mut mean_row, &TaskStats::mean(config.task, &each), config);
+    out.push(mean_row);
     serde_json::Value::Array(out)
+}
+
+/// A task's figures into a row of a family's JSON (none for `locomotion`,
+/// whose rows keep their keys).
+fn add_task(row: &mut serde_json::Value, stats: &TaskStats, config: &WorldConfig) {
+    if config.task.is_locomotion() {
+        return;
+    }
+    if let (Some(obj), serde_json::Value::Object(task)) =
+        (row.as_object_mut(), serde_json::to_value(stats).expect("plain data"))
+    {
+        obj.extend(task);
+    }
 }
 
 /// The rows and their mean as a table.

@@ -35,6 +35,7 @@ mod scenario;
 mod shape;
 mod stepper;
 mod task;
+mod task_check;
 mod trace;
 mod turn_start;
 mod world;
@@ -56,7 +57,8 @@ pub use rule_table::{RuleTable, observation_picture};
 pub use scenario::{Scenario, ScenarioError, ScenarioProblem};
 pub use shape::{default_dimensions, default_shape};
 pub use stepper::Stepper;
-pub use task::{EDGE_DIRECTIONS, HERE4, HERE8, SensorKind, Sensors, TaskCells, TaskKind, TaskProblem, check_task};
+pub use task::{EDGE_DIRECTIONS, HERE4, HERE8, SensorKind, Sensors, TaskCells, TaskKind};
+pub use task_check::{TaskProblem, check_task};
 pub use trace::{TraceWriter, header_line, json_number};
 pub use world::{LegalityStats, ModuleId, MoveOutcome, Observation, World};
 

@@ -340,7 +340,7 @@ impl Scenario {
         cells: &crate::TaskCells,
         modules: usize,
     ) -> Result<(), ScenarioError> {
-        crate::task::check_task(config, cells, &self.obstacles, modules).map_err(|e| {
+        crate::task_check::check_task(config, cells, &self.obstacles, modules).map_err(|e| {
             let (line, column) = match e.cell {
                 Some(p) if p.y >= 0 && (p.y as usize) < self.origins.row_lines.len() => self.locate(p),
                 _ => (self.origins.row_lines.last().copied().unwrap_or(1), 1),

@@ -142,7 +142,8 @@ impl World {
     ) -> Result<World, SetupError> {
         crate::limits::check_world(&config, obstacles, shape)?;
         validate(config.motion, obstacles, shape)?;
-        crate::task::check_task(&config, cells, obstacles, shape.len()).map_err(|e| SetupError::Task(e.message))?;
+        crate::task_check::check_task(&config, cells, obstacles, shape.len())
+            .map_err(|e| SetupError::Task(e.message))?;
         let mut cells = cells.clone();
         cells.targets.sort();
         let (mut xmin, mut xmax, mut ymax) = (i32::MAX, i32::MIN, 0);
@@ -615,6 +616,18 @@ impl World {
     pub fn on_targets(&self) -> usize {
         let targets = &self.task.cells().targets;
         self.positions.iter().filter(|p| targets.binary_search(p).is_ok()).count()
+    }
+
+    /// The task's measure now (SPEC v3 section 13): the height `H` (`tower`),
+    /// the overlap `F/N` (`shape`), the goal's distance (`reach`); `None`
+    /// for `locomotion`.
+    pub fn task_measure(&self) -> Option<f64> {
+        match self.config.task {
+            TaskKind::Locomotion => None,
+            TaskKind::Tower => Some(self.task_score() as f64),
+            TaskKind::Reach => Some(-self.task_score() as f64),
+            TaskKind::Shape => Some(self.task_score() as f64 / self.positions.len() as f64),
+        }
     }
 
     /// The goal's distance to the nearest module (`reach`), in steps of the

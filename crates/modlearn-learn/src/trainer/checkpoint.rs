@@ -61,6 +61,9 @@ pub struct Checkpoint {
     /// baselines, `[mean as f64::to_bits, count]` per observation (absent otherwise).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub observation_baselines: Vec<Vec<[u64; 2]>>,
+    /// Tasks but `locomotion`: every episode's record (absent otherwise).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub task_records: Vec<crate::task_stats::TaskRecord>,
     /// The world family of a run on more than one world (absent otherwise;
     /// `spec` is then its largest robot's world).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -114,6 +117,7 @@ impl Trainer {
             actions: self.actions,
             rng: self.rng.clone(),
             reward_bits: self.rewards.iter().map(|r| r.to_bits()).collect(),
+            task_records: self.task_records.clone(),
             table_bits: tables.iter().map(|t| t.iter().map(|row| row.map(f64::to_bits)).collect()).collect(),
             visits: visits.iter().map(|v| v.to_vec()).collect(),
             stages: self.stages().to_vec(),
@@ -181,6 +185,11 @@ impl Trainer {
         }
         t.rng = c.rng;
         t.rewards = c.reward_bits.iter().map(|&b| f64::from_bits(b)).collect();
+        let tasked = !spec.config.task.is_locomotion();
+        if c.task_records.len() != if tasked { t.rewards.len() } else { 0 } {
+            return Err(bad("its task records do not match its episodes"));
+        }
+        t.task_records = c.task_records;
         t.actions = c.actions;
         let states: Vec<LearnerState> = c.learner_states.iter().map(state_from_bits).collect();
         let per_table_states = config.algo != Algo::QLearning;
