@@ -5,8 +5,8 @@
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 use modlearn_sim::{
-    Action, Controller, Decision, MotionModel, Pos, RandomController, SimRng, World, WorldConfig, below, default_shape,
-    rng_from_seed,
+    Action, Controller, Decision, MotionModel, Pos, RandomController, Sensors, SimRng, TaskCells, TaskKind, World,
+    WorldConfig, below, default_shape, rng_from_seed,
 };
 use std::time::Instant;
 
@@ -68,9 +68,45 @@ pub struct BenchArgs {
     /// Turns per episode
     #[arg(long, default_value_t = 50)]
     pub turns: u32,
+    /// Tasks to measure, comma-separated (SPEC v3 section 13): locomotion,
+    /// tower, reach (the goal 20 columns east, on the ground) or shape (the
+    /// start shape moved 20 columns east, so it is never reached)
+    #[arg(long, value_delimiter = ',', default_value = "locomotion")]
+    pub task: Vec<TaskKind>,
+    /// Sensor lists to measure, separated by `;` (e.g. `none;gradient8;target,gradient8`)
+    #[arg(long, value_delimiter = ';', default_value = "none")]
+    pub sensors: Vec<Sensors>,
     /// Print a JSON array of rows
     #[arg(long)]
     pub json: bool,
+}
+
+/// Every row's settings, in the table's order: task, sensors, motion, mask, size.
+fn combinations(args: &BenchArgs) -> Vec<(&TaskKind, &Sensors, &MotionModel, &BenchMask, &usize)> {
+    let mut out = Vec::new();
+    for task in &args.task {
+        for sensors in &args.sensors {
+            for motion in &args.motion {
+                for mask in &args.mask {
+                    for n in &args.modules {
+                        out.push((task, sensors, motion, mask, n));
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The task cells of a benchmark world: a goal 20 columns east on the
+/// ground (reach), the start shape 20 columns east (shape).
+fn bench_cells(task: TaskKind, shape: &[Pos]) -> TaskCells {
+    let east = shape.iter().map(|p| p.x).max().unwrap_or(0) + 20;
+    match task {
+        TaskKind::Reach => TaskCells { goal: Some(Pos::new(east, 0)), targets: Vec::new() },
+        TaskKind::Shape => TaskCells { goal: None, targets: shape.iter().map(|p| Pos::new(p.x + east, p.y)).collect() },
+        _ => TaskCells::none(),
+    }
 }
 
 pub fn main(args: BenchArgs) -> Result<()> {
@@ -78,61 +114,71 @@ pub fn main(args: BenchArgs) -> Result<()> {
     anyhow::ensure!(args.turns > 0, "--turns must be at least 1");
     modlearn_run::check_items("repeats' rates", args.repeats as u64, 8)?;
     let mut rows = Vec::new();
-    for &motion in &args.motion {
-        for &mask in &args.mask {
-            for &n in &args.modules {
-                anyhow::ensure!(n > 0, "module counts must be positive");
-                let config = WorldConfig { motion, turns: args.turns, ..WorldConfig::default() };
-                modlearn_run::check_default_world(&config, &[], n, Pos::new(0, 0))?;
-                let mut world = World::new(config, &[], &default_shape(n, Pos::new(0, 0)))?;
-                let per_episode = n as u64 * args.turns as u64;
-                let episodes = args.actions.div_ceil(per_episode).max(1);
-                let mut rates = Vec::new();
-                let mut searches = 0;
-                for r in 0..args.repeats {
-                    let mut rng = rng_from_seed(r as u64 + 1);
-                    let before = world.search_calls();
-                    let t = Instant::now();
-                    let mut sink = 0.0;
-                    for _ in 0..episodes {
-                        sink += match mask {
-                            BenchMask::None => world.run_episode(&mut RandomController, &mut rng, &mut ()).reward,
-                            BenchMask::Illegal => world.run_episode(&mut RandomLegal, &mut rng, &mut ()).reward,
-                        };
-                    }
-                    let secs = t.elapsed().as_secs_f64();
-                    std::hint::black_box(sink);
-                    rates.push((episodes * per_episode) as f64 / secs);
-                    searches = world.search_calls() - before;
-                }
-                rates.sort_by(|a, b| a.total_cmp(b));
-                let median = rates[rates.len() / 2];
-                let actions = episodes * per_episode;
-                rows.push(serde_json::json!({
-                    "motion": motion.name(),
-                    "mask": mask.name(),
-                    "modules": n,
-                    "actions_per_sec": median,
-                    "ns_per_action": 1e9 / median,
-                    "min_actions_per_sec": rates[0],
-                    "max_actions_per_sec": rates[rates.len() - 1],
-                    "repeats": args.repeats,
-                    "actions_per_repeat": actions,
-                    "search_fraction": searches as f64 / actions as f64,
-                }));
-                if !args.json {
-                    // The table is the result: stdout, a row as soon as it is measured.
-                    println!(
-                        "{:<8} {:<8} {:>6} modules: {:>7.2} M actions/s ({:>6.1} ns/action; {:.4}% of actions searched)",
-                        motion.name(),
-                        mask.name(),
-                        n,
-                        median / 1e6,
-                        1e9 / median,
-                        100.0 * searches as f64 / actions as f64
-                    );
-                }
+    for (&task, &sensors, &motion, &mask, &n) in combinations(&args) {
+        anyhow::ensure!(n > 0, "module counts must be positive");
+        let config = WorldConfig { motion, turns: args.turns, task, sensors, ..WorldConfig::default() };
+        modlearn_run::check_default_world(&config, &[], n, Pos::new(0, 0))?;
+        let shape = default_shape(n, Pos::new(0, 0));
+        let cells = bench_cells(task, &shape);
+        let mut world = World::with_task(config, &[], &cells, &shape)?;
+        let per_episode = n as u64 * args.turns as u64;
+        let episodes = args.actions.div_ceil(per_episode).max(1);
+        let mut rates = Vec::new();
+        let mut searches = 0;
+        for r in 0..args.repeats {
+            let mut rng = rng_from_seed(r as u64 + 1);
+            let before = world.search_calls();
+            let t = Instant::now();
+            let mut sink = 0.0;
+            for _ in 0..episodes {
+                sink += match mask {
+                    BenchMask::None => world.run_episode(&mut RandomController, &mut rng, &mut ()).reward,
+                    BenchMask::Illegal => world.run_episode(&mut RandomLegal, &mut rng, &mut ()).reward,
+                };
             }
+            let secs = t.elapsed().as_secs_f64();
+            std::hint::black_box(sink);
+            rates.push((episodes * per_episode) as f64 / secs);
+            searches = world.search_calls() - before;
+        }
+        rates.sort_by(|a, b| a.total_cmp(b));
+        let median = rates[rates.len() / 2];
+        let actions = episodes * per_episode;
+        let mut row = serde_json::json!({
+            "motion": motion.name(),
+            "mask": mask.name(),
+            "modules": n,
+            "actions_per_sec": median,
+            "ns_per_action": 1e9 / median,
+            "min_actions_per_sec": rates[0],
+            "max_actions_per_sec": rates[rates.len() - 1],
+            "repeats": args.repeats,
+            "actions_per_repeat": actions,
+            "search_fraction": searches as f64 / actions as f64,
+        });
+        // The task and sensors only on their rows, so that the
+        // locomotion rows keep their keys.
+        if !task.is_locomotion() || !sensors.is_empty() {
+            row["task"] = serde_json::json!(task.name());
+            row["sensors"] = serde_json::json!(sensors.to_string());
+        }
+        rows.push(row);
+        if !args.json {
+            let what = if task.is_locomotion() && sensors.is_empty() {
+                String::new()
+            } else {
+                format!(" [{task}, sensors {sensors}]")
+            };
+            // The table is the result: stdout, a row as soon as it is measured.
+            println!(
+                "{:<8} {:<8} {:>6} modules: {:>7.2} M actions/s ({:>6.1} ns/action; {:.4}% of actions searched){what}",
+                motion.name(),
+                mask.name(),
+                n,
+                median / 1e6,
+                1e9 / median,
+                100.0 * searches as f64 / actions as f64
+            );
         }
     }
     if args.json {

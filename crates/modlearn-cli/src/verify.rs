@@ -187,6 +187,17 @@ pub fn main(args: VerifyArgs) -> Result<()> {
     rules_world_defaults(&args.controller, &mut world_args)?;
     let policy_world = policy_world_defaults(&args.controller, &mut world_args)?;
     let resolved = world_args.resolve()?;
+    anyhow::ensure!(
+        resolved.config.task.is_locomotion() && resolved.config.sensors.is_empty(),
+        "the exact analysis is of locomotion without sensors (SPEC section 12): it uses that the world is the same \
+         shifted east or west, which a goal, target cells or sensed fields break; this world has the `{}` task{}",
+        resolved.config.task,
+        if resolved.config.sensors.is_empty() {
+            String::new()
+        } else {
+            format!(" and sensors {}", resolved.config.sensors)
+        }
+    );
     let world = resolved.world()?;
     let controller = deterministic(&args.controller, &world)?;
     let problem = Problem {

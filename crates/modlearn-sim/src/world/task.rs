@@ -47,6 +47,10 @@ pub(crate) struct TaskState {
     grad4: Vec<u8>,
     /// `tower`: modules per row (`y`); `reach`: modules per distance.
     counts: Vec<u32>,
+    /// `reach`: the largest finite distance of the field + 2 (the histogram's length).
+    reach_buckets: usize,
+    /// The tables of the analytic fields' gradients.
+    rings: Option<&'static RingGradients>,
     /// `tower`: the highest row holding a module; `reach`: the nearest distance.
     extreme: i64,
     /// `shape`: modules on target cells.
@@ -70,6 +74,7 @@ pub(crate) struct TaskState {
 
 /// The sensor tables of the fields `−x` (locomotion) and `−y` (tower) by
 /// ring code: `[gradient8, gradient4]` of each of the 6561 codes.
+#[derive(Debug)]
 struct RingGradients {
     locomotion: Box<[[u8; 2]]>,
     tower: Box<[[u8; 2]]>,
@@ -189,10 +194,11 @@ impl TaskState {
             if let Some(g) = self.cells.goal.and_then(|g| lattice.try_index(g)) {
                 self.search(lattice, &[g], None);
             }
+            self.reach_buckets = self.field.iter().filter(|&&d| d != FAR).max().copied().unwrap_or(0) as usize + 2;
             self.grad8 = vec![HERE8 as u8; n];
             self.grad4 = vec![HERE4 as u8; n];
             for c in 0..n {
-                if let Some([g8, g4]) = self.gradient_at(lattice, c, false) {
+                if let (Some(g8), Some(g4)) = (self.gradient_at(lattice, c, 0), self.gradient_at(lattice, c, 1)) {
                     self.grad8[c] = g8;
                     self.grad4[c] = g4;
                 }
@@ -204,6 +210,7 @@ impl TaskState {
         }
         self.ready = true;
         self.live = self.tracks;
+        self.rings = Some(ring_gradients());
         self.reset_measures(lattice, positions);
     }
 
@@ -222,7 +229,7 @@ impl TaskState {
                 self.extreme = top as i64;
             }
             TaskKind::Reach => {
-                let far = self.field.iter().filter(|&&d| d != FAR).max().copied().unwrap_or(0) as usize + 2;
+                let far = self.reach_buckets;
                 self.counts.clear();
                 self.counts.resize(far, 0);
                 let mut nearest = far - 1;
@@ -334,15 +341,17 @@ impl TaskState {
     /// `c` (at `p`) whose physical ring code is `code`.
     #[inline]
     pub(crate) fn sense(&self, lattice: &Lattice, c: usize, code: u16) -> u32 {
-        let mut value = 0u32;
-        let mut scale = 1u32;
-        for k in self.sensors.iter().flatten() {
-            let v = match k {
-                SensorKind::Target => (self.target_mask.get(c).copied().unwrap_or(0) & 0x1FF) as u32,
-                SensorKind::Gradient8 => self.gradient(lattice, c, code, 0),
-                SensorKind::Gradient4 => self.gradient(lattice, c, code, 1),
-            };
-            value += scale * v;
+        let one = |k: SensorKind| match k {
+            SensorKind::Target => (self.target_mask.get(c).copied().unwrap_or(0) & 0x1FF) as u32,
+            SensorKind::Gradient8 => self.gradient(lattice, c, code, 0),
+            SensorKind::Gradient4 => self.gradient(lattice, c, code, 1),
+        };
+        // One sensor (the common case) without the fold.
+        let [Some(first), rest @ ..] = self.sensors else { return 0 };
+        let mut value = one(first);
+        let mut scale = first.values();
+        for k in rest.into_iter().flatten() {
+            value += scale * one(k);
             scale *= k.values();
         }
         value
@@ -353,44 +362,39 @@ impl TaskState {
     fn gradient(&self, lattice: &Lattice, c: usize, code: u16, which: usize) -> u32 {
         let here = if which == 0 { HERE8 } else { HERE4 };
         match self.kind {
-            TaskKind::Locomotion => ring_gradients().locomotion[code as usize][which] as u32,
-            TaskKind::Tower => ring_gradients().tower[code as usize][which] as u32,
+            TaskKind::Locomotion => self.rings.map_or(here, |r| r.locomotion[code as usize][which] as u32),
+            TaskKind::Tower => self.rings.map_or(here, |r| r.tower[code as usize][which] as u32),
             TaskKind::Reach => (if which == 0 { self.grad8[c] } else { self.grad4[c] }) as u32,
             TaskKind::Shape => {
                 if self.is_target(c) {
                     return here;
                 }
-                self.gradient_at(lattice, c, true).map_or(here, |g| g[which] as u32)
+                self.gradient_at(lattice, c, which).map_or(here, u32::from)
             }
         }
     }
 
-    /// `[gradient8, gradient4]` at cell `c` from the field (`None` for a
-    /// cell without a field value or on the window's border).
-    fn gradient_at(&self, lattice: &Lattice, c: usize, shape: bool) -> Option<[u8; 2]> {
+    /// `gradient8` (`which = 0`) or `gradient4` (`1`) at cell `c` from the
+    /// field (`None` for a cell without a field value or on the window's border).
+    #[inline]
+    fn gradient_at(&self, lattice: &Lattice, c: usize, which: usize) -> Option<u8> {
         let n = self.field.len();
         let w = lattice.row_stride();
         if c < w || c + w >= n || c.is_multiple_of(w) || c % w == w - 1 || lattice.code(c) == SOLID {
             return None;
         }
-        let own = self.field[c];
-        let value = |d: usize| {
-            let i = c.wrapping_add_signed(lattice.ring()[d]);
-            (lattice.code(i) != SOLID).then(|| self.field[i])
-        };
-        let _ = shape;
-        let best = |dirs: &[usize], here: u32| {
-            let mut best = (own, here);
-            for &d in dirs {
-                if let Some(v) = value(d)
-                    && v < best.0
-                {
-                    best = (v, d as u32);
-                }
+        let (dirs, here): (&[usize], u32) =
+            if which == 0 { (&[0, 1, 2, 3, 4, 5, 6, 7], HERE8) } else { (&EDGE_DIRECTIONS, HERE4) };
+        let ring = lattice.ring();
+        let mut best = (self.field[c], here);
+        for &d in dirs {
+            let i = c.wrapping_add_signed(ring[d]);
+            let v = self.field[i];
+            if v < best.0 && lattice.code(i) != SOLID {
+                best = (v, d as u32);
             }
-            best.1 as u8
-        };
-        Some([best(&[0, 1, 2, 3, 4, 5, 6, 7], HERE8), best(&EDGE_DIRECTIONS, HERE4)])
+        }
+        Some(best.1 as u8)
     }
 
     /// Breadth-first distances from `sources` over cells that are not
@@ -433,8 +437,8 @@ impl TaskState {
     }
 
     /// The shape field again: distances to the empty targets inside a box
-    /// around the targets, the obstacles and the robot (two cells wider on
-    /// every side). Inside that box the distances are exact: no obstacle
+    /// around the targets, the obstacles and the robot (six columns wider on
+    /// each side, four rows higher). Inside that box the distances are exact: no obstacle
     /// lies outside it, so a shortest path that leaves it can be pushed
     /// back onto its border ring (clamping a path's cells into the box keeps
     /// every step a step, and the ring is free) without getting longer.
@@ -451,7 +455,9 @@ impl TaskState {
             x1 = x1.max(ox1);
             y1 = y1.max(oy1);
         }
-        let (x0, x1, y1) = (x0 - 2, x1 + 2, y1 + 2);
+        // A wider box than exactness needs, so that a robot wandering about
+        // leaves it (and has it searched again) seldom.
+        let (x0, x1, y1) = (x0 - 6, x1 + 6, y1 + 4);
         y0 = y0.min(0);
         self.shape_box = (x0, y0 - 1, x1, y1);
         let lo = lattice.clamp_index(Pos::new(x0, y0));
