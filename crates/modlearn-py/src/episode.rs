@@ -389,10 +389,27 @@ impl Episode {
     fn done(&self) -> bool {
         self.stepper.is_done()
     }
-    /// The global reward so far, X(now) − X(0).
+    /// The global reward so far: X(now) − X(0) for locomotion, the task's
+    /// score's change (and its success bonus) for the others.
     #[getter]
     fn reward(&self) -> f64 {
         self.stepper.reward()
+    }
+    /// The world's task (`locomotion`, `tower`, `reach`, `shape`).
+    #[getter]
+    fn task(&self) -> &'static str {
+        self.world().config().task.name()
+    }
+    /// Whether the task succeeded (`None` for tasks without a success).
+    #[getter]
+    fn success(&self) -> Option<bool> {
+        self.stepper.success()
+    }
+    /// The task's measure now: the height (tower), the overlap F/N (shape),
+    /// the goal's distance (reach); `None` for locomotion.
+    #[getter]
+    fn measure(&self) -> Option<f64> {
+        self.world().task_measure()
     }
     #[getter]
     fn local_rewards(&self) -> Vec<i32> {
@@ -437,7 +454,7 @@ impl Episode {
     }
     #[getter]
     fn observation_size(&self) -> usize {
-        self.world().config().observation.size()
+        self.world().config().observation_size()
     }
 }
 

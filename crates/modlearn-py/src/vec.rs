@@ -37,6 +37,8 @@ pub struct VecEnvCore {
     threads: bool,
     n: usize,
     mode: ObservationMode,
+    /// The observation indices' range (the sensors folded in).
+    obs_size: usize,
 }
 
 /// Below this many worlds a call steps them on one thread (rayon's overhead
@@ -217,6 +219,7 @@ impl VecEnvCore {
         modlearn_run::check_copies(&world, num_envs).map_err(layer_error)?;
         let n = world.len();
         let mode = world.config().observation;
+        let obs_size = world.config().observation_size();
         let slots = (0..num_envs as u64)
             .map(|i| Slot {
                 stepper: Stepper::new(world.clone()),
@@ -225,7 +228,7 @@ impl VecEnvCore {
                 episodes: 0,
             })
             .collect();
-        Ok(VecEnvCore { slots, parallel, digits, global: global_reward, threads, n, mode })
+        Ok(VecEnvCore { slots, parallel, digits, global: global_reward, threads, n, mode, obs_size })
     }
 
     /// Starts every world's episode. AEC mode: returns `(obs, agents)`, the
@@ -407,7 +410,7 @@ impl VecEnvCore {
     }
     #[getter]
     fn observation_size(&self) -> usize {
-        self.mode.size()
+        self.obs_size
     }
     #[getter]
     fn turns(&self) -> u32 {

@@ -45,19 +45,26 @@ impl Observation {
         self.0 as usize
     }
 
-    /// The 8 neighbour codes in observation order (0/1 binary; 0/1/2 ternary).
+    /// The 8 neighbour codes in observation order (0/1 binary; 0/1/2 ternary);
+    /// the sensors' part of the index (SPEC v3 section 13) is left out.
     pub fn digits(self, mode: ObservationMode) -> [u8; 8] {
         let base = match mode {
             ObservationMode::Binary => 2,
             ObservationMode::Ternary => 3,
         };
         let mut d = [0u8; 8];
-        let mut c = self.0;
+        let mut c = self.0 % mode.size() as u32;
         for slot in &mut d {
             *slot = (c % base) as u8;
             c /= base;
         }
         d
+    }
+
+    /// The sensors' value of the index (`v_1 + k_1 (v_2 + …)`, SPEC v3
+    /// section 13; 0 without sensors).
+    pub fn sensed(self, mode: ObservationMode) -> u32 {
+        self.0 / mode.size() as u32
     }
 
     /// The observation with the given neighbour codes.

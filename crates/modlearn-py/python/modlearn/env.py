@@ -38,6 +38,9 @@ class _Common:
     #: The decision timing of this API (SPEC v2 section 6).
     _timing = "sequential"
 
+    def _task_info(self) -> Dict[str, Any]:
+        return _info_of(self._core)
+
     def _setup(self, what: str, config: Dict[str, Any]) -> None:
         _config.check_keys(config, _KNOWN, what)
         config = dict(config)
@@ -62,6 +65,8 @@ class _Common:
         self.render_scale = _config.as_uint("render_scale", config.pop("render_scale", 16), 256)
         seed = _config.seed_of(config)
         self._core = Episode(seed=seed, record=record, world=_config.world_of(config))
+        self.task = self._core.task
+        self._tasked = self.task != "locomotion"
         core = self._core
         self.num_modules = n = core.n
         self.turns = core.turns
@@ -125,6 +130,12 @@ class _Common:
         return self._timing
 
 
+def _info_of(core: Any) -> Dict[str, Any]:
+    """What an episode's end tells each agent: the task, its success (None
+    without one), its measure (height, overlap F/N, goal distance) and R."""
+    return {"task": core.task, "success": core.success, "measure": core.measure, "episode_reward": float(core.reward)}
+
+
 class ModlearnAECEnv(_Common, AECEnv):
     """The modlearn world as a PettingZoo AEC environment (SPEC section 6).
 
@@ -174,6 +185,7 @@ class ModlearnAECEnv(_Common, AECEnv):
         self.agent_selection = self._names[self._core.current()]
         self._prev = None
         self._over = False
+        self._local = [0] * self.num_modules
 
     def observe(self, agent: str) -> Any:
         """``agent``'s observation now (an ``np.int64`` index, or 8 codes)."""
@@ -198,14 +210,24 @@ class ModlearnAECEnv(_Common, AECEnv):
         except OverflowError:
             raise ValueError(f"action {action} is outside 0..=8 (0 N, 1 NE, 2 E, 3 SE, 4 S, 5 SW, 6 W, 7 NW, 8 NOP)") from None
         rewards = self.rewards
-        prev = self._prev
-        if prev is not None:
-            rewards[prev] = 0.0
-        # Only the actor's x changed, so only its reward is non-zero; its
-        # cumulative reward restarts now (it was reported by last()).
-        r = float(dx) if self.reward_mode == "local" else 0.0
-        rewards[agent] = r
-        self._cumulative_rewards[agent] = r
+        if self._tasked and self.reward_mode == "local":
+            # A task's local scores (height, distance, on a target) can change
+            # for every module at once (a fall): each gets its own change.
+            local = self._core.local_rewards
+            for i, a in enumerate(self._names):
+                rewards[a] = float(local[i] - self._local[i])
+                self._cumulative_rewards[a] = 0.0 if a == agent else self._cumulative_rewards[a] + rewards[a]
+            self._cumulative_rewards[agent] = rewards[agent]
+            self._local = local
+        else:
+            prev = self._prev
+            if prev is not None:
+                rewards[prev] = 0.0
+            # Only the actor's x changed, so only its reward is non-zero; its
+            # cumulative reward restarts now (it was reported by last()).
+            r = float(dx) if self.reward_mode == "local" else 0.0
+            rewards[agent] = r
+            self._cumulative_rewards[agent] = r
         self._prev = agent
         if nxt >= 0:
             self.agent_selection = self._names[nxt]
@@ -219,8 +241,14 @@ class ModlearnAECEnv(_Common, AECEnv):
             for a in self.agents:
                 self.rewards[a] = big_r
                 self._cumulative_rewards[a] += big_r
+        # A task's success ends the episode (a termination); else the time limit does.
+        succeeded = self._core.success is True
         for a in self.agents:
-            self.truncations[a] = True
+            if succeeded:
+                self.terminations[a] = True
+            else:
+                self.truncations[a] = True
+            self.infos[a] = self._task_info()
         self.agent_selection = self.agents[0]
 
 
@@ -263,6 +291,7 @@ class ModlearnParallelEnv(_Common, ParallelEnv):
             seed = _config.as_uint("seed", seed)
         self._core.reset(seed)
         self.agents = self.possible_agents[:]
+        self._local = [0] * self.num_modules
         return self._observations(), {a: {} for a in self.agents}
 
     def action_masks(self) -> Dict[str, np.ndarray]:
@@ -302,15 +331,21 @@ class ModlearnParallelEnv(_Common, ParallelEnv):
         except OverflowError:
             raise ValueError(f"an action is outside 0..=8: {acts}") from None
         done = self._core.done
-        if self.reward_mode == "local":
+        if self.reward_mode == "local" and self._tasked:
+            # A task's local scores can change for every module (falls): each gets its own change.
+            local = self._core.local_rewards
+            rewards = {a: float(now - before) for a, now, before in zip(self._names, local, self._local)}
+            self._local = local
+        elif self.reward_mode == "local":
             rewards = {a: float(d) for a, d in zip(self._names, dx)}
         else:
             big_r = float(self._core.reward) if done else 0.0
             rewards = {a: big_r for a in self._names}
         obs = self._observations()
-        terms = {a: False for a in self._names}
-        truncs = {a: done for a in self._names}
-        infos = {a: {} for a in self._names}
+        succeeded = done and self._core.success is True
+        terms = {a: succeeded for a in self._names}
+        truncs = {a: done and not succeeded for a in self._names}
+        infos = {a: (self._task_info() if done else {}) for a in self._names}
         if done:
             self.agents = []
         return obs, rewards, terms, truncs, infos
