@@ -99,6 +99,8 @@ pub struct EpisodeOutcome<'a> {
     pub turns: u32,
     /// Whether the task succeeded (`None` for tasks without a success).
     pub success: Option<bool>,
+    /// The turn (from 0) of the action that made the task succeed, if it did.
+    pub success_turn: Option<u32>,
 }
 
 impl EpisodeOutcome<'_> {
@@ -309,7 +311,7 @@ impl World {
         // reading `world.local_rewards()` in `episode_end` sees this episode's
         // rewards (it used to see an empty slice).
         *self.buffers_mut() = buf;
-        let outcome = EpisodeOutcome { reward, local_rewards: self.local_rewards(), turns, success };
+        let outcome = EpisodeOutcome { reward, local_rewards: self.local_rewards(), turns, success, success_turn };
         controller.end_episode(&outcome);
         observer.episode_end(self, &outcome);
         EpisodeSummary { reward, turns, success, success_turn, moves: self.moves() }

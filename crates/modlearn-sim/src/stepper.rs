@@ -280,6 +280,7 @@ impl Stepper {
             local_rewards: &self.local,
             turns: self.world.config().turns,
             success: self.success(),
+            success_turn: self.success_turn,
         }
     }
 }
@@ -336,6 +337,7 @@ mod tests {
             local_rewards: &local,
             turns: st.world().config().turns,
             success: st.success(),
+            success_turn: st.success_turn(),
         };
         tw.episode_end(st.world(), &outcome);
         String::from_utf8(tw.finish().expect("trace")).expect("utf-8")

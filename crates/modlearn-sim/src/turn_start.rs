@@ -75,7 +75,7 @@ impl World {
         }
         let (reward, success) = self.end_scores(&mut buf, start, success_turn);
         *self.buffers_mut() = buf;
-        let outcome = EpisodeOutcome { reward, local_rewards: self.local_rewards(), turns, success };
+        let outcome = EpisodeOutcome { reward, local_rewards: self.local_rewards(), turns, success, success_turn };
         controller.end_episode(&outcome);
         observer.episode_end(self, &outcome);
         EpisodeSummary { reward, turns, success, success_turn, moves: self.moves() }
