@@ -168,6 +168,7 @@ fn stepper_step_turn_gives_the_episode_loop_bytes() {
                 local_rewards: &local,
                 turns: st.world().config().turns,
                 success: None,
+                success_turn: None,
             };
             tw.episode_end(st.world(), &outcome);
             let got = String::from_utf8(tw.finish().unwrap()).unwrap();
