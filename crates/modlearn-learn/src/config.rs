@@ -166,6 +166,12 @@ option_struct! {
         /// `--baseline` > 0, which `--preset best` sets. On a world family the
         /// per-observation baselines are shared by all worlds.
         baseline_per: BaselinePer = BaselinePer::Run, [flag "baseline-per"];
+        /// GAPS and IGAPS on a task with a success (reach, shape): an extra
+        /// weight w on the success bonus in the reward they learn from,
+        /// R + w·(T − t)/T for a success at turn t (0 = the task's own reward,
+        /// SPEC v3 section 13, whose bonus of at most 1 rewards speed little).
+        /// The reported rewards stay the task's.
+        success_bonus: f64 = 0.0, [flag "success-bonus"];
     }
 }
 
@@ -296,6 +302,7 @@ impl LearnConfig {
             tau_end_start: self.tau_end_start,
             tau_end_episodes: self.tau_end_episodes,
             baseline_per: self.baseline_per,
+            success_bonus: self.success_bonus,
         }
     }
 

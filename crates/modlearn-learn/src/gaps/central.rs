@@ -192,6 +192,13 @@ impl Controller for Gaps {
     }
 
     fn end_episode(&mut self, outcome: &EpisodeOutcome<'_>) {
-        self.update(outcome.reward);
+        let extra = match outcome.success_turn {
+            Some(t) if self.options.success_bonus != 0.0 => {
+                let turns = outcome.turns as f64;
+                self.options.success_bonus * (turns - t as f64) / turns
+            }
+            _ => 0.0,
+        };
+        self.update(outcome.reward + extra);
     }
 }

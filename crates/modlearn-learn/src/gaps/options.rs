@@ -38,6 +38,8 @@ pub struct GapsOptions {
     /// One baseline per learner, or one per observation of each table
     /// (`crate::obs_baseline`; needs `baseline > 0`).
     pub baseline_per: BaselinePer,
+    /// An extra weight on a task's success bonus in the reward learned from (0 = the task's own).
+    pub success_bonus: f64,
 }
 
 impl GapsOptions {
