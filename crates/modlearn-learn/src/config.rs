@@ -11,8 +11,8 @@ use crate::error::LearnError;
 use crate::gaps::{Comm, GapsOptions};
 use crate::option_table::{OptionKind, OptionValue, option_struct};
 pub use crate::options::{
-    Algo, BaselinePer, BaselineScope, Credit, Exploration, Init, LastStage, Mask, Normalize, Preset, StageEnd,
-    StageRestart,
+    Algo, BaselinePer, BaselineScope, Credit, Exploration, Init, LastStage, Mask, Normalize, Preset, RewardOrigin,
+    StageEnd, StageRestart,
 };
 
 /// The default GAPS learning rate for `N = 9, T = 50` at `τ = 1`, chosen by
@@ -172,6 +172,12 @@ option_struct! {
         /// SPEC v3 section 13, whose bonus of at most 1 rewards speed little).
         /// The reported rewards stay the task's.
         success_bonus: f64 = 0.0, [flag "success-bonus"];
+        /// GAPS and IGAPS walking east: the reward learned from is the
+        /// centre of mass's travel from the episode's start, X(T) − X(0)
+        /// (`start`, SPEC section 7), or its position X(T) measured from
+        /// x = 0 (`zero`, the paper's words read literally). The reported
+        /// rewards stay X(T) − X(0).
+        reward_origin: RewardOrigin = RewardOrigin::Start, [flag "reward-origin"];
     }
 }
 
@@ -303,6 +309,7 @@ impl LearnConfig {
             tau_end_episodes: self.tau_end_episodes,
             baseline_per: self.baseline_per,
             success_bonus: self.success_bonus,
+            reward_origin: self.reward_origin,
         }
     }
 

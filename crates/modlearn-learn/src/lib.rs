@@ -90,7 +90,7 @@ pub use gaps::{Comm, Dgaps, DgapsReward, Gaps, GapsOptions, LearnerState};
 pub use option_table::{OptionError, OptionKind, OptionSpec, OptionValue};
 pub use options::{
     Algo, BaselinePer, BaselineScope, Credit, Exploration, Init, LastStage, Mask, Normalize, Preset, REFERENCE_VISITS,
-    StageEnd, StageRestart,
+    RewardOrigin, StageEnd, StageRestart,
 };
 pub use policy::{BoltzmannTable, softmax};
 pub use policy_file::{

@@ -7,7 +7,8 @@
 //! an option is one line in the struct (and its use). A leaf module.
 
 use crate::options::{
-    Algo, BaselinePer, BaselineScope, Credit, Exploration, Init, LastStage, Mask, Normalize, StageEnd, StageRestart,
+    Algo, BaselinePer, BaselineScope, Credit, Exploration, Init, LastStage, Mask, Normalize, RewardOrigin, StageEnd,
+    StageRestart,
 };
 
 /// What kind of value an option takes (the flag's parser, Python's type check).
@@ -127,7 +128,18 @@ macro_rules! choices {
         }
     )*};
 }
-choices!(Mask, Normalize, Credit, BaselinePer, BaselineScope, StageEnd, StageRestart, LastStage, Exploration);
+choices!(
+    Mask,
+    Normalize,
+    Credit,
+    BaselinePer,
+    BaselineScope,
+    StageEnd,
+    StageRestart,
+    LastStage,
+    Exploration,
+    RewardOrigin
+);
 
 impl OptionValue for Algo {
     const KIND: OptionKind = OptionKind::Choice(&["gaps", "dgaps", "igaps", "qlearn"]);

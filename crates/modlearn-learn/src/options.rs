@@ -224,6 +224,21 @@ pub enum Exploration {
 }
 named_enum!(Exploration, "exploration", { EpsilonGreedy => "epsilon-greedy", Boltzmann => "boltzmann" });
 
+/// What GAPS measures `locomotion`'s reward from (option `reward_origin`):
+/// the paper says "the reward is the distance the center of mass travelled
+/// ... at the end of the episode", which SPEC reads as the displacement.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RewardOrigin {
+    /// From the episode's start: `R = X(T) − X(0)` (SPEC section 7).
+    #[default]
+    Start,
+    /// From `x = 0`: the centre of mass's absolute position `X(T)` at the end
+    /// (the paper's words read literally; our 3×3 start has `X(0) = 1`).
+    Zero,
+}
+named_enum!(RewardOrigin, "reward origin", { Start => "start", Zero => "zero" });
+
 /// Where `θ` starts (option `init`; SPEC v2 section 8, warm start).
 #[derive(Clone, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Init {

@@ -84,7 +84,10 @@ pub fn record(
     }
     let local: Vec<i32> = world.positions().iter().zip(&x0).map(|(p, &x)| p.x - x).collect();
     let reward = (world.sum_x() - sum0) as f64 / world.len() as f64;
-    writer.episode_end(&world, &EpisodeOutcome { reward, local_rewards: &local, turns: config.turns, success: None, success_turn: None });
+    writer.episode_end(
+        &world,
+        &EpisodeOutcome { reward, local_rewards: &local, turns: config.turns, success: None, success_turn: None },
+    );
     let bytes = writer.finish().map_err(|e| VerifyError::Simulator(e.to_string()))?;
     Ok((String::from_utf8(bytes).expect("the simulator writes UTF-8"), snapshots))
 }

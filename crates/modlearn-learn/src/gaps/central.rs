@@ -7,7 +7,7 @@ use super::state::{LearnerState, RewardSoFar};
 use crate::baseline::Baseline;
 use crate::counts::{EpisodeCounts, choose};
 use crate::obs_baseline::ObservationBaselines;
-use crate::options::{Credit, Mask};
+use crate::options::{Credit, Mask, RewardOrigin};
 use crate::policy::BoltzmannTable;
 
 /// Centralised GAPS: one Boltzmann table shared by all modules; counts over
@@ -31,6 +31,8 @@ pub struct Gaps {
     progress: RewardSoFar,
     /// With `baseline_per = observation`: `b_o` for every row.
     obs_baselines: Option<ObservationBaselines>,
+    /// With `reward_origin = zero`: the episode's `X(0)`.
+    origin: f64,
 }
 
 impl Gaps {
@@ -54,6 +56,7 @@ impl Gaps {
             state: LearnerState::default(),
             progress: RewardSoFar::default(),
             obs_baselines: None,
+            origin: 0.0,
         }
     }
 
@@ -177,6 +180,9 @@ impl Gaps {
 
 impl Controller for Gaps {
     fn begin_episode(&mut self, world: &World) {
+        if self.options.reward_origin == RewardOrigin::Zero && world.config().task.is_locomotion() {
+            self.origin = world.center_of_mass_x();
+        }
         if self.options.credit == Credit::ToGo {
             let n = world.len();
             let total = n as u64 * u64::from(world.config().turns);
@@ -199,6 +205,8 @@ impl Controller for Gaps {
             }
             _ => 0.0,
         };
-        self.update(outcome.reward + extra);
+        // `reward_origin = zero`: X(T) = (X(T) − X(0)) + X(0).
+        let origin = if self.options.reward_origin == RewardOrigin::Zero { self.origin } else { 0.0 };
+        self.update(outcome.reward + extra + origin);
     }
 }

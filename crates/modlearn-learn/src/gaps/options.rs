@@ -40,6 +40,8 @@ pub struct GapsOptions {
     pub baseline_per: BaselinePer,
     /// An extra weight on a task's success bonus in the reward learned from (0 = the task's own).
     pub success_bonus: f64,
+    /// Walking east: what the reward learned from is measured from.
+    pub reward_origin: crate::options::RewardOrigin,
 }
 
 impl GapsOptions {
