@@ -112,3 +112,32 @@ fn a_binary_policy_on_a_ternary_world_names_the_conversion() {
     let err = fails(&["run", "--controller", &policy, "--scenario", p(&s)]);
     assert!(err.contains("modlearn policy convert --to ternary"), "{err}");
 }
+
+/// Task worlds that cannot be (SPEC v3 section 13): each a clear error with
+/// the file, line and column where there is one, and nothing written.
+#[test]
+fn bad_task_worlds_are_refused_and_nothing_is_written() {
+    let dir = temp_dir("tasks");
+    let s = dir.join("shape.txt");
+    std::fs::write(&s, "task = shape\n......\nooo.++\nooo...\nooo...\n").unwrap();
+    let out = dir.join("out");
+    let err = fails(&["train", "--scenario", p(&s), "--out", p(&out)]);
+    assert!(err.contains("shape.txt:3:5") && err.contains("2 target cells for 9 modules"), "{err}");
+    assert!(!out.exists(), "nothing is written for a refused run");
+    std::fs::write(&s, "..*..*\nooo...\n").unwrap();
+    assert!(fails(&["run", "--scenario", p(&s)]).contains("shape.txt:1:6: a second goal"));
+    assert!(fails(&["run", "--task", "reach"]).contains("needs a goal cell"));
+    assert!(fails(&["run", "--sensors", "target"]).contains("only the `shape` task has"));
+    assert!(fails(&["run", "--task", "reach", "--goal", "4,-1"]).contains("inside the ground"));
+    let course = dir.join("reach.txt");
+    std::fs::write(&course, "task = reach\n.....*\nooo...\n").unwrap();
+    let trained = dir.join("reach");
+    ok(&["train", "--scenario", p(&course), "--sensors", "gradient8", "-k", "100", "-q", "--out", p(&trained)]);
+    let policy = p(&trained.join("policy.json")).to_string();
+    let err = fails(&["eval", "--policy", &policy, "--task", "tower"]);
+    assert!(err.contains("trained for the `reach` task") && err.contains("--task reach"), "{err}");
+    let err = fails(&["eval", "--policy", &policy, "--scenario", p(&course), "--sensors", "none"]);
+    assert!(err.contains("sensors gradient8") && err.contains("--sensors gradient8"), "{err}");
+    let verify = fails(&["verify", "--controller", "hand-fast", "--task", "tower", "-n", "4"]);
+    assert!(verify.contains("exact analysis is of locomotion"), "{verify}");
+}
