@@ -55,20 +55,9 @@ pub struct UnknownValue {
     pub expected: &'static [&'static str],
 }
 
-/// How modules may move (SPEC section 4).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
-pub enum MotionModel {
-    /// The paper's "dots": Moore (8-neighbour) connectivity; any move that keeps
-    /// the robot connected and the mover attached.
-    #[default]
-    Free,
-    /// Sliding squares: edge (4-neighbour) connectivity; straight moves need a
-    /// substrate, diagonal moves pivot around one module's corner.
-    Sliding,
-}
-named_enum!(MotionModel, "motion model", { Free => "free", Sliding => "sliding" });
+/// How modules may move (SPEC section 4); in its own leaf module, since the
+/// start shapes' connectivity needs it and the task's checks need those.
+pub use crate::motion::MotionModel;
 
 /// How a module encodes its 8 neighbour cells (SPEC section 3).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]

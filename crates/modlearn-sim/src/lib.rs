@@ -26,6 +26,7 @@ mod episode;
 mod geometry;
 mod lattice;
 pub mod limits;
+mod motion;
 mod picture;
 mod random;
 pub mod reference;

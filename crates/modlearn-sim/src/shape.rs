@@ -1,6 +1,6 @@
 //! Start shapes (SPEC section 2).
 
-use crate::config::MotionModel;
+use crate::motion::MotionModel;
 use crate::geometry::{OFFSETS, Pos};
 
 /// The SPEC default start shape for `n` modules: height `h = floor(sqrt(n))`,
