@@ -142,7 +142,7 @@ impl ExactSizeIterator for Frames<'_> {}
 /// The cells an episode ever touches: the box that every view must show.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Extent {
-    /// The westmost column of any module (in any frame) or obstacle.
+    /// The westmost column of any module (in any frame), obstacle or task cell.
     pub x_min: i32,
     /// The eastmost such column.
     pub x_max: i32,
@@ -185,12 +185,14 @@ impl Trace {
         Some(r.to_frame())
     }
 
-    /// The box of every cell the episode touches. A module is highest right
-    /// after its own move (a fall only lowers the robot), so this is one pass
-    /// over the start cells, obstacles and every `to`.
+    /// The box of every cell the episode touches, and of the task's cells.
+    /// A module is highest right after its own move (a fall only lowers the
+    /// robot), so this is one pass over the start cells, obstacles, task
+    /// cells and every `to`.
     pub fn extent(&self) -> Extent {
         let h = &self.header;
-        let cells = h.modules.iter().chain(&h.obstacles).chain(self.steps.iter().map(|s| &s.to));
+        let task = h.cells.goal.iter().chain(&h.cells.targets);
+        let cells = h.modules.iter().chain(&h.obstacles).chain(task).chain(self.steps.iter().map(|s| &s.to));
         let mut e = Extent { x_min: i32::MAX, x_max: i32::MIN, y_max: 0 };
         for p in cells {
             e.x_min = e.x_min.min(p.x);

@@ -41,6 +41,8 @@
 mod frame;
 mod gif_out;
 mod html;
+mod measure;
+mod parse;
 mod raster;
 mod sample;
 mod svg;
@@ -49,9 +51,12 @@ mod trace;
 pub use frame::{Extent, Frame, Frames, Replay};
 pub use gif_out::{GifError, GifOptions, MAX_GIF_PIXELS, render_gif};
 pub use html::{HtmlOptions, render_html};
+pub use measure::{Measure, TaskMeasure};
 pub use sample::Animation;
 pub use svg::{Labels, SvgOptions, render_svg};
 pub use trace::{End, Header, Step, Trace, TraceError, TraceProblem};
 
+#[cfg(test)]
+mod task_tests;
 #[cfg(test)]
 mod tests;

@@ -4,7 +4,8 @@
 use crate::*;
 use modlearn_sim::{
     ActionEvent, EpisodeOutcome, GroundMode, ModuleId, ModuleOrder, MotionModel, Observation, ObservationMode,
-    Observer, Pos, RandomController, Scenario, TraceWriter, World, WorldConfig, default_shape, rng_from_seed,
+    Observer, Pos, RandomController, Scenario, Sensors, TaskCells, TaskKind, TraceWriter, World, WorldConfig,
+    default_shape, rng_from_seed,
 };
 
 /// Writes the trace and, independently, snapshots the simulator's positions
@@ -265,6 +266,9 @@ pub(crate) fn busy_trace(n: usize, turns: u32) -> Trace {
         order: ModuleOrder::Fixed,
         obstacles: vec![],
         modules: modules.clone(),
+        task: TaskKind::Locomotion,
+        sensors: Sensors::NONE,
+        cells: TaskCells::none(),
     };
     let mut steps = Vec::with_capacity(n * turns as usize);
     let mut at = modules;

@@ -22,6 +22,7 @@
 mod board;
 mod config;
 mod course;
+mod distance;
 mod episode;
 mod geometry;
 mod lattice;
@@ -46,6 +47,7 @@ pub use config::{
 pub use course::{
     Course, CourseError, CourseKind, CourseOptions, MAX_COURSE_HEIGHT, MAX_COURSE_WIDTH, generate_course,
 };
+pub use distance::StepDistances;
 pub use episode::{
     ActionEvent, Controller, Decision, EpisodeOutcome, EpisodeSummary, Observer, RandomController, percent_of_t,
 };
