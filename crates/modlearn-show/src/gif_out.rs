@@ -1,7 +1,7 @@
 //! The GIF: the same picture as the SVG, rasterised, for places where SVG
 //! animation does not play.
 
-use crate::raster::{Canvas, PALETTE, colour};
+use crate::raster::{Canvas, PALETTE, TASK_PALETTE, colour};
 use crate::sample::{Animation, Sampling, fit};
 use crate::trace::Trace;
 
@@ -64,8 +64,10 @@ pub enum GifError {
     },
 }
 
-/// Renders `trace` as an animated GIF: ground, obstacles, modules, the centre
-/// of mass and its trail and a turn counter, one frame per turn (sampled
+/// Renders `trace` as an animated GIF: ground, obstacles, modules, the
+/// task's cells (the goal a gold disc, target cells outlined in green, a
+/// module on one filled green), the centre of mass and its trail and a turn
+/// counter, one frame per turn (sampled
 /// coarser to stay within `max_frames` and `max_bytes`). Frames after the
 /// first hold only the rectangle that changed.
 pub fn render_gif(trace: &Trace, options: &GifOptions) -> Result<Animation<Vec<u8>>, GifError> {
@@ -128,9 +130,22 @@ fn encode(trace: &Trace, o: &GifOptions, s: &Sampling) -> Result<Vec<u8>, gif::E
         base.fill_rect(x, y, l.cell, l.cell, colour::OBSTACLE);
     }
 
+    // Task cells: the palette grows only for traces that have them.
+    let cells = &h.cells;
+    let has_task = !h.is_plain_locomotion();
+    let edge = (l.cell / 6).max(1);
+    let outline = |c: &mut Canvas, p: &modlearn_sim::Pos| {
+        let (x, y) = l.pixel(p.x, p.y);
+        c.fill_rect(x, y, l.cell, edge, colour::TARGET);
+        c.fill_rect(x, y + l.cell - edge, l.cell, edge, colour::TARGET);
+        c.fill_rect(x, y, edge, l.cell, colour::TARGET);
+        c.fill_rect(x + l.cell - edge, y, edge, l.cell, colour::TARGET);
+    };
+    let palette: &[u8] = if has_task { &TASK_PALETTE } else { &PALETTE };
+
     let mut out = Vec::new();
     {
-        let mut enc = gif::Encoder::new(&mut out, l.width as u16, l.height as u16, &PALETTE)?;
+        let mut enc = gif::Encoder::new(&mut out, l.width as u16, l.height as u16, palette)?;
         enc.set_repeat(gif::Repeat::Infinite)?;
         let mut replay = trace.replay();
         let mut previous: Option<Canvas> = None;
@@ -146,13 +161,25 @@ fn encode(trace: &Trace, o: &GifOptions, s: &Sampling) -> Result<Vec<u8>, gif::E
             }
             last_com = Some(com);
             let mut c = base.clone();
+            // Target outlines over the trail, under the modules.
+            cells.targets.iter().for_each(|p| outline(&mut c, p));
             for p in replay.positions() {
                 let (x, y) = l.pixel(p.x, p.y);
+                let fill = if cells.targets.binary_search(p).is_ok() { colour::ON_TARGET } else { colour::MODULE };
                 if l.cell >= 4 {
                     c.fill_rect(x, y, l.cell, l.cell, colour::BORDER);
-                    c.fill_rect(x + 1, y + 1, l.cell - 2, l.cell - 2, colour::MODULE);
+                    c.fill_rect(x + 1, y + 1, l.cell - 2, l.cell - 2, fill);
                 } else {
-                    c.fill_rect(x, y, l.cell, l.cell, colour::MODULE);
+                    c.fill_rect(x, y, l.cell, l.cell, fill);
+                }
+            }
+            if let Some(g) = cells.goal {
+                // A gold disc with a dark rim, over whatever stands there.
+                let (gx, gy) = l.centre(g.x as f64, g.y as f64);
+                let r = (l.cell * 2 / 5).max(1);
+                c.disc(gx, gy, r, colour::GOAL_EDGE);
+                if r > 2 {
+                    c.disc(gx, gy, r - 1, colour::GOAL);
                 }
             }
             c.disc(com.0, com.1, (l.cell / 3).max(1), colour::COM);

@@ -10,6 +10,12 @@ pub(crate) mod colour {
     pub const COM: u8 = 5;
     pub const TRAIL: u8 = 6;
     pub const TEXT: u8 = 7;
+    /// The task's colours, in the palette of task traces only
+    /// ([`super::TASK_PALETTE`]), so that locomotion GIFs keep their bytes.
+    pub const GOAL: u8 = 8;
+    pub const GOAL_EDGE: u8 = 9;
+    pub const TARGET: u8 = 10;
+    pub const ON_TARGET: u8 = 11;
 }
 
 /// The palette, RGB, in index order (8 colours: a 3-bit GIF palette).
@@ -23,6 +29,29 @@ pub(crate) const PALETTE: [u8; 24] = [
     0xf0, 0x80, 0x80, // trail
     0x22, 0x22, 0x22, // text
 ];
+
+/// The palette of task traces: [`PALETTE`] and the task's colours, padded
+/// to 16 (a 4-bit GIF palette).
+pub(crate) const TASK_PALETTE: [u8; 48] = {
+    let mut p = [0xff; 48];
+    let mut i = 0;
+    while i < 24 {
+        p[i] = PALETTE[i];
+        i += 1;
+    }
+    let extra = [
+        0xff, 0xc8, 0x00, // goal
+        0x7a, 0x5c, 0x00, // goal edge
+        0x2a, 0x9d, 0x3a, // target outline
+        0x2f, 0xa8, 0x6a, // a module on a target
+    ];
+    let mut j = 0;
+    while j < extra.len() {
+        p[24 + j] = extra[j];
+        j += 1;
+    }
+    p
+};
 
 /// 3×5 digit glyphs and a slash, one row per 3 bits (bit 2 = left column).
 const GLYPHS: [[u8; 5]; 11] = [

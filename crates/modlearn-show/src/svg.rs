@@ -1,7 +1,9 @@
 //! The animated SVG: SMIL animation, no script, so it plays in an `<img>`.
 
+use crate::measure::Measure;
 use crate::sample::{Animation, Sampling, fit};
 use crate::trace::Trace;
+use modlearn_sim::Pos;
 use std::convert::Infallible;
 use std::fmt::Write as _;
 
@@ -186,12 +188,15 @@ fn draw(trace: &Trace, o: &SvgOptions, s: &Sampling) -> String {
         (w as f64 * cell_px).round(),
         (ht as f64 * cell_px).round()
     );
+    let task = task_frames(trace, s);
     let _ = write!(
         out,
-        "<title>modlearn episode: {n} modules, {} turns, {} motion</title>\n\
-         <style>.m{{fill:#3b6fd4;stroke:#1d3c7a;stroke-width:.08}}.o{{fill:#4a4a4a}}.l{{fill:#fff;font-size:.5px;text-anchor:middle;dominant-baseline:central}}.c{{font-size:{font:.2}px;fill:#222}}</style>\n",
+        "<title>modlearn episode: {n} modules, {} turns, {} motion{}</title>\n\
+         <style>.m{{fill:#3b6fd4;stroke:#1d3c7a;stroke-width:.08}}.o{{fill:#4a4a4a}}.l{{fill:#fff;font-size:.5px;text-anchor:middle;dominant-baseline:central}}.c{{font-size:{font:.2}px;fill:#222}}{}</style>\n",
         trace.turn_count(),
-        h.motion
+        h.motion,
+        if task.is_some() { format!(", {} task", h.task) } else { String::new() },
+        if task.is_some() { TASK_STYLE } else { "" }
     );
     let _ = writeln!(out, "<rect x=\"{x0}\" y=\"{top}\" width=\"{w}\" height=\"{ht}\" fill=\"#fff\"/>");
     let _ = writeln!(out, "<rect x=\"{x0}\" y=\"0\" width=\"{w}\" height=\"1\" fill=\"#8d6e4c\"/>");
@@ -279,6 +284,9 @@ fn draw(trace: &Trace, o: &SvgOptions, s: &Sampling) -> String {
         out.push('\n');
     }
     out.push_str("</g>\n");
+    if let Some(task) = &task {
+        draw_task_cells(&mut out, trace, task, &timing);
+    }
 
     // The centre of mass.
     if let Some(&(cx, cy)) = pts.first() {
@@ -308,13 +316,17 @@ fn draw(trace: &Trace, o: &SvgOptions, s: &Sampling) -> String {
     let ty = top as f64 + band as f64 * 0.7;
     for (k, &t) in s.turns_done.iter().enumerate() {
         let _ = write!(out, "<text class=\"c\" x=\"{tx:.1}\" y=\"{ty:.2}\"");
+        let last = k + 1 == s.len();
+        let measure = task.as_ref().map_or(String::new(), |task| task.caption(trace, k, last));
         if s.len() == 1 {
-            let _ = writeln!(out, ">turn {t}/{}</text>", h.turns);
+            let _ = writeln!(out, ">turn {t}/{}{measure}</text>", h.turns);
             continue;
         }
-        let _ =
-            write!(out, " visibility=\"hidden\">turn {t}/{}<animate attributeName=\"visibility\" values=\"", h.turns);
-        let last = k + 1 == s.len();
+        let _ = write!(
+            out,
+            " visibility=\"hidden\">turn {t}/{}{measure}<animate attributeName=\"visibility\" values=\"",
+            h.turns
+        );
         match (k, last) {
             (0, _) => {
                 out.push_str("visible;hidden");
@@ -333,4 +345,117 @@ fn draw(trace: &Trace, o: &SvgOptions, s: &Sampling) -> String {
     }
     out.push_str("</svg>\n");
     out
+}
+
+/// The task's classes: the goal (a star) and target cells (outlined, filled
+/// while a module stands on them).
+const TASK_STYLE: &str =
+    ".g{fill:#ffc800;stroke:#7a5c00;stroke-width:.06}.t{fill:#2a9d3a;stroke:#2a9d3a;stroke-width:.12}";
+
+/// What the task shows at each sampled frame.
+struct TaskFrames {
+    measures: Vec<Measure>,
+    /// For each target cell, the sampled frames where its occupancy changed
+    /// (to the state given).
+    target_changes: Vec<Vec<(usize, bool)>>,
+    target_start: Vec<bool>,
+}
+
+impl TaskFrames {
+    /// The counter's text after `turn t/T`: the measure and, on the last
+    /// frame, the success.
+    fn caption(&self, trace: &Trace, k: usize, last: bool) -> String {
+        let success = match (last, trace.end.as_ref().and_then(|e| e.success)) {
+            (true, Some(true)) => " \u{b7} success",
+            (true, Some(false)) => " \u{b7} no success",
+            _ => "",
+        };
+        format!(" \u{b7} {}{success}", self.measures[k])
+    }
+}
+
+/// The task's measure and target occupancy at the sampled frames: `None`
+/// for locomotion (whose picture stays as it was, byte for byte).
+fn task_frames(trace: &Trace, s: &Sampling) -> Option<TaskFrames> {
+    let h = &trace.header;
+    if h.is_plain_locomotion() {
+        return None;
+    }
+    let measure = trace.task_measure();
+    let targets = &h.cells.targets;
+    let mut replay = trace.replay();
+    let mut measures = Vec::with_capacity(s.len());
+    let mut now = vec![false; targets.len()];
+    let mut target_start = Vec::new();
+    let mut target_changes = vec![Vec::new(); targets.len()];
+    for (k, &f) in s.frames.iter().enumerate() {
+        replay.advance_to(f);
+        measures.push(measure.at(replay.positions()));
+        let mut next = vec![false; targets.len()];
+        for p in replay.positions() {
+            if let Ok(i) = targets.binary_search(p) {
+                next[i] = true;
+            }
+        }
+        if k == 0 {
+            target_start.clone_from(&next);
+        } else {
+            for (i, (&a, &b)) in now.iter().zip(&next).enumerate() {
+                if a != b {
+                    target_changes[i].push((k, b));
+                }
+            }
+        }
+        now = next;
+    }
+    Some(TaskFrames { measures, target_changes, target_start })
+}
+
+/// Target cells above the modules (a module on one shows through its
+/// fill), then the goal's star.
+fn draw_task_cells(out: &mut String, trace: &Trace, task: &TaskFrames, timing: &Timing) {
+    let opacity = |on: bool| if on { ".55" } else { "0" };
+    let mut at = Vec::new();
+    for (i, p) in trace.header.cells.targets.iter().enumerate() {
+        let start = task.target_start[i];
+        out.push_str("<rect class=\"t\" x=\"");
+        num(out, p.x as f64 + 0.08);
+        out.push_str("\" y=\"");
+        num(out, -p.y as f64 - 0.92);
+        let _ = write!(out, "\" width=\".84\" height=\".84\" fill-opacity=\"{}\"", opacity(start));
+        let changes = &task.target_changes[i];
+        if changes.is_empty() {
+            out.push_str("/>\n");
+            continue;
+        }
+        let _ = write!(out, "><animate attributeName=\"fill-opacity\" values=\"{}", opacity(start));
+        at.clear();
+        at.push(0);
+        for &(k, on) in changes {
+            let _ = write!(out, ";{}", opacity(on));
+            at.push(k);
+        }
+        timing.attrs(out, &at);
+        out.push_str("</rect>\n");
+    }
+    if let Some(g) = trace.header.cells.goal {
+        out.push_str("<polygon class=\"g\" points=\"");
+        star(out, g);
+        out.push_str("\"/>\n");
+    }
+}
+
+/// The points of a five-pointed star in cell `g`.
+fn star(out: &mut String, g: Pos) {
+    let (cx, cy) = (g.x as f64 + 0.5, -g.y as f64 - 0.5);
+    for i in 0..10 {
+        let r = if i % 2 == 0 { 0.45 } else { 0.19 };
+        let a = std::f64::consts::PI * (i as f64 / 5.0 - 0.5);
+        if i > 0 {
+            out.push(' ');
+        }
+        num(out, cx + r * a.cos());
+        out.push(',');
+        num(out, cy + r * a.sin());
+    }
 }

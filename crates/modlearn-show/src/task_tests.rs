@@ -208,3 +208,104 @@ fn task_trace_errors_name_the_line() {
         "{e}"
     );
 }
+
+/// A reach episode that succeeds (the first seed whose random walk gets a
+/// module onto the goal) and a shape episode, both real.
+fn task_traces() -> (Trace, Trace) {
+    let easy = "observation = ternary\n.....\n...*.\nooo..\nooo.#\nooo.#\n";
+    let reach = (1..)
+        .map(|seed| run_task(task_world(easy, TaskKind::Reach, "gradient8", MotionModel::Free, 40), seed).0)
+        .map(|text| Trace::parse(&text).unwrap())
+        .find(|t| t.end.as_ref().unwrap().success == Some(true))
+        .unwrap();
+    let (text, _) = run_task(task_world(SHAPE_MAP, TaskKind::Shape, "none", MotionModel::Sliding, 30), 3);
+    (reach, Trace::parse(&text).unwrap())
+}
+
+#[test]
+fn svg_draws_the_goal_the_targets_and_the_measure() {
+    let (reach, shape) = task_traces();
+    let svg = render_svg(&reach, &SvgOptions::default()).data;
+    assert_eq!(svg.matches("<polygon class=\"g\"").count(), 1, "one star");
+    assert!(svg.contains(", reach task</title>"));
+    let start = reach.task_measure().at(&reach.header.modules);
+    assert!(svg.contains(&format!(">turn 0/40 \u{b7} {start}<")), "the start's distance");
+    assert!(svg.contains(" \u{b7} d = 0 \u{b7} success<"), "the end: on the goal, and the success");
+    assert_eq!(svg.matches("class=\"t\"").count(), 0);
+    let svg = render_svg(&shape, &SvgOptions::default()).data;
+    assert_eq!(svg.matches("<rect class=\"t\"").count(), 9, "one rect per target cell");
+    assert!(svg.contains("fill-opacity=\".55\""), "targets under modules start filled");
+    assert!(svg.contains("<animate attributeName=\"fill-opacity\""), "and change as modules come and go");
+    assert!(svg.contains(" \u{b7} F = 6/9<"), "{}", &svg[svg.find("turn 0/").unwrap()..][..40]);
+    assert!(svg.contains(" \u{b7} no success<"));
+    assert_eq!(svg.matches("<text").count(), svg.matches("</text>").count());
+}
+
+/// The GIF's last frame, as palette indices.
+fn last_gif_frame(data: &[u8]) -> (Vec<u8>, usize, usize) {
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::Indexed);
+    let mut d = opts.read_info(data).unwrap();
+    let (w, h) = (d.width() as usize, d.height() as usize);
+    assert_eq!(d.global_palette().unwrap().len(), 48, "the task palette: 16 colours");
+    let mut canvas = vec![0u8; w * h];
+    while let Some(f) = d.read_next_frame().unwrap() {
+        for row in 0..f.height as usize {
+            let dst = (f.top as usize + row) * w + f.left as usize;
+            canvas[dst..dst + f.width as usize]
+                .copy_from_slice(&f.buffer[row * f.width as usize..(row + 1) * f.width as usize]);
+        }
+    }
+    (canvas, w, h)
+}
+
+#[test]
+fn gif_draws_the_goal_and_the_targets() {
+    use crate::raster::colour;
+    let (reach, shape) = task_traces();
+    for trace in [&reach, &shape] {
+        let (canvas, w, _) = last_gif_frame(&render_gif(trace, &GifOptions::default()).unwrap().data);
+        let e = trace.extent();
+        let cell = 12usize;
+        let at = |p: Pos, dx: usize, dy: usize| {
+            canvas[(7 + (e.y_max + 1 - p.y) as usize * cell + dy) * w + (p.x - e.x_min + 1) as usize * cell + dx]
+        };
+        let last = trace.frame(trace.frame_count() - 1).unwrap().positions;
+        if let Some(g) = trace.header.cells.goal {
+            assert_eq!(at(g, 6, 6), colour::GOAL, "the goal's disc");
+        }
+        for &t in &trace.header.cells.targets {
+            let want = if last.contains(&t) { colour::ON_TARGET } else { colour::BACKGROUND };
+            assert_eq!(at(t, 5, 5), want, "target {t}: its inside");
+            if !last.contains(&t) {
+                assert_eq!(at(t, 0, 5), colour::TARGET, "target {t}: its outline");
+            }
+        }
+    }
+}
+
+#[test]
+fn html_embeds_the_task_and_fills_every_mark() {
+    let (reach, shape) = task_traces();
+    let json = |html: &str| -> serde_json::Value {
+        let start = html.find("id=\"modlearn-trace\">").unwrap() + "id=\"modlearn-trace\">".len();
+        serde_json::from_str(&html[start..start + html[start..].find("</script>").unwrap()]).unwrap()
+    };
+    let html = render_html(&reach, &HtmlOptions::default());
+    let v = json(&html);
+    assert_eq!((v["task"].as_str(), v["success"].as_bool()), (Some("reach"), Some(true)));
+    assert_eq!(v["sensors"], serde_json::json!(["gradient8"]));
+    assert_eq!(v["goal"], serde_json::json!([3, 3]));
+    assert!(html.contains("id=\"chart\"") && html.contains("function taskPanel"));
+    let html = render_html(&shape, &HtmlOptions::default());
+    let v = json(&html);
+    assert_eq!((v["task"].as_str(), v["success"].as_bool()), (Some("shape"), Some(false)));
+    assert_eq!(v["targets"].as_array().unwrap().len(), 18);
+    // Every mark is filled, for a task and for plain locomotion.
+    let plain = Trace::parse(FIXTURES[0].1).unwrap();
+    for html in [html, render_html(&plain, &HtmlOptions::default())] {
+        assert!(!html.contains("/*@") && !html.contains("<!--@"), "a mark left");
+    }
+    let marks = crate::html::TEMPLATE.matches("/*@").count() + crate::html::TEMPLATE.matches("<!--@").count();
+    assert_eq!(marks, crate::html::TASK_PARTS.matches("\n@@").count(), "one part per mark");
+}

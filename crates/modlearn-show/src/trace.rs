@@ -32,6 +32,12 @@ pub struct Header {
 }
 
 impl Header {
+    /// Whether this is a plain locomotion episode (no task, sensors or task
+    /// cells): its pictures are drawn exactly as before tasks existed.
+    pub fn is_plain_locomotion(&self) -> bool {
+        self.task.is_locomotion() && self.sensors.is_empty() && self.cells.is_empty()
+    }
+
     /// The number of distinct `obs` values: the neighbours' (256 binary,
     /// 6561 ternary) times the sensors' values.
     pub fn observation_size(&self) -> u64 {

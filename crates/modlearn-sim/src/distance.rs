@@ -4,8 +4,8 @@
 //! field in its lattice; this one serves what has no world: the course
 //! generator's reachability check and the trace viewer's measures.
 
-use crate::motion::MotionModel;
 use crate::geometry::{OFFSETS, Pos};
+use crate::motion::MotionModel;
 
 /// Breadth-first step distances from a set of source cells, within a box
 /// that holds every obstacle, every source and every cell asked about, with

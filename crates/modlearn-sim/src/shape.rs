@@ -1,7 +1,7 @@
 //! Start shapes (SPEC section 2).
 
-use crate::motion::MotionModel;
 use crate::geometry::{OFFSETS, Pos};
+use crate::motion::MotionModel;
 
 /// The SPEC default start shape for `n` modules: height `h = floor(sqrt(n))`,
 /// width `w = ceil(n / h)`, filled row by row from the bottom, left to right,

@@ -6,8 +6,8 @@
 
 use modlearn_show::{HtmlOptions, SvgOptions, Trace, render_html, render_svg};
 use modlearn_sim::{
-    ActionEvent, EpisodeOutcome, ModuleOrder, Observer, Pos, RandomController, TraceWriter, World, WorldConfig,
-    default_shape, rng_from_seed,
+    ActionEvent, EpisodeOutcome, ModuleOrder, MotionModel, Observer, Pos, RandomController, Scenario, TaskCells,
+    TaskKind, TraceWriter, World, WorldConfig, default_shape, rng_from_seed,
 };
 use std::fmt::Write as _;
 use std::io::Read as _;
@@ -122,16 +122,31 @@ struct Recorder {
     frames: Vec<Vec<Pos>>,
     steps: Vec<(u32, [u8; 8], usize, bool, u32)>,
     mode: modlearn_sim::ObservationMode,
+    /// The simulator's task measure after every action (not for locomotion).
+    measures: Vec<i64>,
+}
+
+/// The simulator's own measure of its task: the goal's distance, the
+/// height, the modules on targets.
+fn sim_measure(world: &World) -> Option<i64> {
+    match world.config().task {
+        TaskKind::Locomotion => None,
+        TaskKind::Tower => Some(world.height()),
+        TaskKind::Reach => world.goal_distance(),
+        TaskKind::Shape => Some(world.on_targets() as i64),
+    }
 }
 
 impl Observer for Recorder {
     fn episode_start(&mut self, world: &World) {
         self.writer.episode_start(world);
         self.frames.push(world.positions().to_vec());
+        self.measures.extend(sim_measure(world));
     }
     fn action(&mut self, world: &World, e: &ActionEvent) {
         self.writer.action(world, e);
         self.frames.push(world.positions().to_vec());
+        self.measures.extend(sim_measure(world));
         let o = &e.outcome;
         self.steps.push((e.module.0, e.observation.digits(self.mode), e.action.index(), o.moved, o.fall));
     }
@@ -142,12 +157,16 @@ impl Observer for Recorder {
 
 fn record(n: usize, turns: u32, seed: u64) -> (Trace, Recorder) {
     let config = WorldConfig { turns, order: ModuleOrder::Random, ..WorldConfig::default() };
-    let mut world = World::new(config, &[], &default_shape(n, Pos::new(0, 0))).unwrap();
+    record_world(World::new(config, &[], &default_shape(n, Pos::new(0, 0))).unwrap(), seed)
+}
+
+fn record_world(mut world: World, seed: u64) -> (Trace, Recorder) {
     let mut rec = Recorder {
         writer: TraceWriter::new(Vec::new()),
         frames: Vec::new(),
         steps: Vec::new(),
-        mode: config.observation,
+        mode: world.config().observation,
+        measures: Vec::new(),
     };
     world.run_episode(&mut RandomController, &mut rng_from_seed(seed), &mut rec);
     let text =
@@ -179,8 +198,16 @@ fn expected_script(trace: &Trace, rec: &Recorder) -> String {
     let (x_min, x_max) = all.clone().fold((i32::MAX, i32::MIN), |(a, b), p| (a.min(p.x), b.max(p.x)));
     let y_max = all.map(|p| p.y).max().unwrap();
     let ends: Vec<String> = trace.turn_ends().iter().map(|e| e.to_string()).collect();
-    let _ =
-        write!(s, "],\"xmin\":{x_min},\"xmax\":{x_max},\"ymax\":{y_max},\"turnEnds\":[{}]}};</script>", ends.join(","));
+    let _ = write!(s, "],\"xmin\":{x_min},\"xmax\":{x_max},\"ymax\":{y_max},\"turnEnds\":[{}]", ends.join(","));
+    if !rec.measures.is_empty() {
+        let m: Vec<String> = rec.measures.iter().map(|v| v.to_string()).collect();
+        let success = match trace.end.as_ref().and_then(|e| e.success) {
+            Some(b) => b.to_string(),
+            None => "null".to_string(),
+        };
+        let _ = write!(s, ",\"measures\":[{}],\"success\":{success}", m.join(","));
+    }
+    s.push_str("};</script>");
     s
 }
 
@@ -200,6 +227,7 @@ const CHECK: &str = r#"<script>
     if (n !== E.frames.length) fail('frameCount ' + n + ' != ' + E.frames.length);
     var cv = V.canvas, ctx = cv.getContext('2d'), cs = V.cellSize(), W = cv.width;
     var MOD = hex(V.colours.module), ACT = hex(V.colours.active);
+    var DRAWN = V.colours.onTarget ? [MOD, ACT, hex(V.colours.onTarget)] : [MOD, ACT];
     var GRID = [7, 0, 1, 6, -1, 2, 5, 4, 3];
     var cellsEl = document.getElementById('obs').children, aside = document.querySelector('aside');
     function drawnAt(d, x, y) {
@@ -207,7 +235,7 @@ const CHECK: &str = r#"<script>
       var o = Math.floor(cs / 2) - 2, pts = [[p[0] - o, p[1] - o], [p[0] + o - 1, p[1] + o - 1]];
       for (var k = 0; k < 2; k++) {
         var i = (pts[k][1] * W + pts[k][0]) * 4;
-        for (var c of [MOD, ACT]) if (d[i] === c[0] && d[i + 1] === c[1] && d[i + 2] === c[2]) return true;
+        for (var c of DRAWN) if (d[i] === c[0] && d[i + 1] === c[1] && d[i + 2] === c[2]) return true;
       }
       return false;
     }
@@ -225,6 +253,12 @@ const CHECK: &str = r#"<script>
       for (var x = E.xmin; x <= E.xmax; x++) for (var y = 0; y <= E.ymax; y++) {
         var got = drawnAt(d, x, y);
         if (got !== !!occ[x + ',' + y]) fail(tag + 'pixel of cell ' + x + ',' + y + ' says ' + got);
+      }
+      if (E.measures) {
+        var mv = V.measure();
+        if (mv !== E.measures[i]) fail(tag + 'measure ' + mv + ', simulator ' + E.measures[i]);
+        if (aside.dataset.measure !== String(E.measures[i])) fail(tag + 'panel measure ' + aside.dataset.measure);
+        if (V.success() !== E.success) fail(tag + 'success ' + V.success() + ' != ' + E.success);
       }
       if (i > 0) {
         var s = E.steps[i - 1];
@@ -332,6 +366,88 @@ pub fn viewer_draws_every_frame_of_a_real_episode(exe: &Path) {
     let (var, blue, ..) = picture_stats(std::fs::read(&shot).expect("the SVG screenshot"));
     println!("SVG screenshot: luminance variance {var:.0}, module-blue share {blue:.4}");
     assert!(var > 100.0 && blue > 0.002, "blank SVG? variance {var}, blue {blue}");
+}
+
+/// A world of the scenario `map` with a task.
+fn task_world(map: &str, task: TaskKind, sensors: &str, motion: MotionModel, turns: u32) -> World {
+    let sc = Scenario::parse("test", map).unwrap_or_else(|e| panic!("{e}"));
+    let config = WorldConfig {
+        turns,
+        motion,
+        observation: modlearn_sim::ObservationMode::Ternary,
+        task,
+        sensors: sensors.parse().unwrap(),
+        ..WorldConfig::default()
+    };
+    let cells = TaskCells { goal: sc.goal, targets: sc.targets.clone() };
+    World::with_task(config, &sc.obstacles, &cells, &sc.modules).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The in-page check on `trace`; returns the verdict.
+fn verdict(exe: &Path, dir: &Path, name: &str, html: &str, expected: &str) -> String {
+    let page = html.replacen("</body>", &format!("{expected}{CHECK}</body>"), 1);
+    let file = dir.join(format!("{name}.html"));
+    std::fs::write(&file, &page).unwrap();
+    let dom = chromium(exe, dir, &["--dump-dom".into()], &file, Duration::from_secs(120));
+    element_text(&dom, "verdict").unwrap_or_else(|| panic!("no verdict in the DOM:\n{dom}"))
+}
+
+/// Task episodes (SPEC v3 section 13): a reach episode that succeeds, with
+/// obstacles and the gradient8 sensor; a shape episode (sliding); a tower
+/// episode. Besides what the first test checks, every frame's measure (in
+/// the page's API and its panel) must equal the simulator's own (the goal
+/// distance, the modules on targets, the height), and the success the
+/// end line's. A sabotaged measure must fail; the reach viewer's last frame,
+/// screenshot, shows the goal's gold star.
+pub fn viewer_draws_task_episodes(exe: &Path) {
+    let dir = TempDir::new("tasks");
+    let reach_map = "..........\n....*.....\n...##.....\nooo.......\nooo.....#.\nooo.....#.\n";
+    let shape_map = "..........\n.o@@+.....\n.o@@+.....\n.o@@+.##..\n";
+    let reach = (1..200)
+        .map(|seed| record_world(task_world(reach_map, TaskKind::Reach, "gradient8", MotionModel::Free, 60), seed))
+        .find(|(t, _)| t.end.as_ref().and_then(|e| e.success) == Some(true))
+        .expect("a random walk that reaches the goal");
+    let shape = record_world(task_world(shape_map, TaskKind::Shape, "target", MotionModel::Sliding, 25), 2);
+    let tower =
+        record_world(task_world("ooo...\nooo...\nooo..#\n", TaskKind::Tower, "gradient4", MotionModel::Free, 25), 4);
+    for (name, (trace, rec)) in [("reach", &reach), ("shape", &shape), ("tower", &tower)] {
+        assert_eq!(rec.measures.len(), trace.frame_count());
+        let html = render_html(trace, &HtmlOptions::default());
+        let v = verdict(exe, &dir.0, name, &html, &expected_script(trace, rec));
+        println!("in-browser check, {name} ({} frames): {v}", trace.frame_count());
+        assert!(v.starts_with("PASS"), "{name}: {v}");
+    }
+    // Negative control: one measure off by one.
+    let (trace, rec) = &reach;
+    let mut wrong = Recorder {
+        measures: rec.measures.clone(),
+        frames: rec.frames.clone(),
+        steps: rec.steps.clone(),
+        mode: rec.mode,
+        writer: TraceWriter::new(Vec::new()),
+    };
+    wrong.measures[3] += 1;
+    let html = render_html(trace, &HtmlOptions::default());
+    let v = verdict(exe, &dir.0, "reach-sabotaged", &html, &expected_script(trace, &wrong));
+    assert!(v.starts_with("FAIL") && v.contains("frame 3: measure"), "{v}");
+    // The last frame shows the goal (a gold star) under the module on it.
+    let end = html.replacen("</body>", "<script>window.modlearnViewer.goto(1e9);</script></body>", 1);
+    let file = dir.0.join("reach-end.html");
+    std::fs::write(&file, end).unwrap();
+    let shot = dir.0.join("reach.png");
+    let args = [format!("--screenshot={}", shot.display()), "--window-size=1280,800".into()];
+    chromium(exe, &dir.0, &args, &file, Duration::from_secs(120));
+    let (var, blue, ..) = picture_stats(std::fs::read(&shot).expect("the screenshot"));
+    let gold = colour_share(std::fs::read(&shot).unwrap(), [0xff, 0xc8, 0x00]);
+    println!("reach viewer screenshot: luminance variance {var:.0}, module-blue share {blue:.4}, gold share {gold:.5}");
+    assert!(var > 100.0 && blue > 0.001 && gold > 0.0001, "variance {var}, blue {blue}, gold {gold}");
+}
+
+/// The share of pixels within 12 of `rgb` in each channel.
+fn colour_share(bytes: Vec<u8>, rgb: [u8; 3]) -> f64 {
+    let (_, _, px, ch) = decode_png(bytes);
+    let hits = px.chunks(ch).filter(|p| (0..3).all(|i| p[i].abs_diff(rgb[i]) < 12)).count();
+    hits as f64 / (px.len() / ch) as f64
 }
 
 /// The timing script: goto over every frame forwards, backwards and in a

@@ -17,8 +17,9 @@ type BrowserTest = (&'static str, fn(&Path));
 
 fn main() {
     let args = Arguments::from_args();
-    let tests: [BrowserTest; 2] = [
+    let tests: [BrowserTest; 3] = [
         ("browser::viewer_draws_every_frame_of_a_real_episode", browser::viewer_draws_every_frame_of_a_real_episode),
+        ("browser::viewer_draws_task_episodes", browser::viewer_draws_task_episodes),
         ("browser::viewer_stays_responsive_on_long_episodes", browser::viewer_stays_responsive_on_long_episodes),
     ];
     let trials = tests
