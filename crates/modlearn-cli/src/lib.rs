@@ -58,7 +58,7 @@ enum Command {
     Rules(rules::RulesArgs),
     /// Analyse a deterministic controller exactly: E[R], speeds, stalls, worst case (SPEC section 12).
     Verify(verify::VerifyArgs),
-    /// Generate an obstacle course (steps, walls, overhangs, ramps) as a scenario file.
+    /// Generate an obstacle course (steps, walls, overhangs, ramps), or a reach course (a goal on a ledge, a step, behind a wall), as a scenario file.
     Course(course::CourseArgs),
     /// Operations on policy files: `convert --to ternary IN OUT`.
     Policy(policy_cmd::PolicyArgs),

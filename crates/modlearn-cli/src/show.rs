@@ -29,7 +29,7 @@ pub struct ShowArgs {
     /// Write an animated GIF
     #[arg(long, value_name = "FILE")]
     pub gif: Option<PathBuf>,
-    /// Write a self-contained HTML viewer (play, step, scrub, observation panel)
+    /// Write a self-contained HTML viewer (play, step, scrub, observation panel; a task's cells, measure and success)
     #[arg(long, value_name = "FILE")]
     pub html: Option<PathBuf>,
     /// Module ids on the SVG: auto (when the robot is small), always, never
@@ -76,11 +76,28 @@ pub fn main(args: ShowArgs) -> Result<()> {
                 world.run_episode(&mut ctrl, &mut rng_from_seed(args.seed), &mut tw);
                 write_atomic(path, &tw.finish()?)?;
             }
-            let title =
-                format!("{} — {} modules, {} motion, seed {}", name, world.len(), resolved.config.motion, args.seed);
+            let task = match resolved.config.task {
+                modlearn_sim::TaskKind::Locomotion => String::new(),
+                task => format!(", {task} task"),
+            };
+            let title = format!(
+                "{} — {} modules, {} motion{task}, seed {}",
+                name,
+                world.len(),
+                resolved.config.motion,
+                args.seed
+            );
             (trace, title)
         }
     };
+    if let Some(success) = trace.end.as_ref().and_then(|e| e.success) {
+        let how = if success {
+            format!("succeeded in turn {}", trace.turn_count().saturating_sub(1))
+        } else {
+            "did not succeed".into()
+        };
+        eprintln!("the {} episode {how} ({} of {} turns)", trace.header.task, trace.turn_count(), trace.header.turns);
+    }
     if let Some(path) = &args.svg {
         let svg = render_svg(&trace, &SvgOptions { labels, frame_ms: args.frame_ms, ..SvgOptions::default() });
         write_atomic(path, svg.data.as_bytes())?;

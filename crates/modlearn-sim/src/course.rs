@@ -1,5 +1,6 @@
 //! Generated obstacle courses (`modlearn course`): a scenario of features
 //! east of the default start shape, deterministic per seed, always valid.
+//! Reach courses, a goal past an obstacle, are made by [`generate_reach_course`].
 //!
 //! A course is `width` columns wide (`x = 0 .. width`). The robot is placed by
 //! the scenario header `modules = N` at `x = 0`; the first `run_up` columns
@@ -28,6 +29,10 @@
 //! assert_eq!(sc.obstacles, course.obstacles);
 //! # Ok::<(), modlearn_sim::CourseError>(())
 //! ```
+
+mod reach;
+
+pub use reach::{ReachCourse, ReachKind, ReachOptions, generate_reach_course};
 
 use crate::config::WorldConfig;
 use crate::geometry::Pos;
@@ -143,8 +148,18 @@ impl Default for CourseOptions {
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum CourseError {
     /// A kind name that is not known.
-    #[error("unknown course kind `{0}` (expected one of: flat, steps, irregular, walls, overhang, ramps, mixed)")]
+    #[error(
+        "unknown course kind `{0}` (expected one of: flat, steps, irregular, walls, overhang, ramps, mixed, reach, reach-ledge, reach-step, reach-wall, reach-flat)"
+    )]
     UnknownKind(String),
+    /// A reach course whose goal cannot stand where the options ask.
+    #[error("{kind}: {reason}")]
+    NoGoal {
+        /// The reach kind.
+        kind: &'static str,
+        /// Why not.
+        reason: String,
+    },
     /// A robot of no modules.
     #[error("the robot needs at least 1 module")]
     NoModules,

@@ -45,7 +45,8 @@ pub use config::{
     DEFAULT_TURNS, DecisionTiming, GroundMode, ModuleOrder, MotionModel, ObservationMode, UnknownValue, WorldConfig,
 };
 pub use course::{
-    Course, CourseError, CourseKind, CourseOptions, MAX_COURSE_HEIGHT, MAX_COURSE_WIDTH, generate_course,
+    Course, CourseError, CourseKind, CourseOptions, MAX_COURSE_HEIGHT, MAX_COURSE_WIDTH, ReachCourse, ReachKind,
+    ReachOptions, generate_course, generate_reach_course,
 };
 pub use distance::StepDistances;
 pub use episode::{

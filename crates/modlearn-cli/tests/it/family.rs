@@ -256,6 +256,49 @@ fn course_writes_valid_scenarios_and_refuses_impossible_options() {
     }
 }
 
+/// Reach courses (issue 23): one per seed into a folder, each a reach world
+/// that `run` and `show` take; flags of the other family are refused.
+#[test]
+fn course_writes_reach_courses_that_run_and_show() {
+    let base = temp_dir("reach-course");
+    let dir = base.join("reach");
+    ok(&["course", "--kind", "reach", "--seeds", "1..20", "--out", p(&dir)]);
+    let mut names: Vec<String> =
+        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    assert_eq!(names, (1..=20).map(|s| format!("reach-{s:03}.txt")).collect::<Vec<_>>());
+    let mut kinds = std::collections::BTreeSet::new();
+    for name in &names {
+        let text = std::fs::read_to_string(dir.join(name)).unwrap();
+        assert!(text.contains("\ntask = reach\nturns = 80\nmodules = 9\n") && text.contains('*'), "{text}");
+        let seed = name[6..9].trim_start_matches('0');
+        assert_eq!(ok(&["course", "--kind", "reach", "--seed", seed]), text, "printed = written, and deterministic");
+        kinds.insert(text.split(", on ").nth(1).unwrap().split(['(', '\n']).next().unwrap().trim().to_string());
+    }
+    assert_eq!(kinds.len(), 4, "ledge, step, wall and flat: {kinds:?}");
+    let out = ok(&["run", "--scenario", p(&dir), "--controller", "hand-fast", "--episodes", "1", "--json"]);
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&out).unwrap();
+    assert_eq!(rows.len(), 21, "20 worlds and their mean");
+    let one = dir.join("reach-004.txt");
+    let html = base.join("reach.html");
+    let shown = modlearn(&["show", "--scenario", p(&one), "--controller", "hand-fast", "--html", p(&html)]);
+    assert!(shown.status.success(), "{}", String::from_utf8_lossy(&shown.stderr));
+    let said = String::from_utf8_lossy(&shown.stderr);
+    assert!(said.contains("the reach episode "), "{said}");
+    assert!(std::fs::read_to_string(&html).unwrap().contains("\"task\":\"reach\""));
+    for (args, why) in [
+        (&["--kind", "reach-step", "--goal-up", "0"][..], "reach-step: the goal stands at least 1 row up"),
+        (&["--kind", "reach-wall", "--goal-east", "2"], "at least 3 columns east"),
+        (&["--kind", "reach", "--width", "30"], "--width shapes terrain courses"),
+        (&["--kind", "walls", "--goal-up", "1..2"], "--goal-up is for reach courses"),
+    ] {
+        let mut a = vec!["course"];
+        a.extend_from_slice(args);
+        let err = fails(&a);
+        assert!(err.contains(why), "{args:?}: {err}");
+    }
+}
+
 /// `policy convert`: a binary policy, converted, gives the same rewards on
 /// a course as the binary one reading the course in binary.
 #[test]
