@@ -28,10 +28,10 @@ impl std::fmt::Display for Kind {
 }
 
 fn parse_kind(s: &str) -> Result<Kind, String> {
+    // Either family's names; unknown, the message lists both.
     s.parse::<CourseKind>()
         .map(Kind::Terrain)
-        .or_else(|_| s.parse::<ReachKind>().map(Kind::Reach))
-        .map_err(|e| e.to_string())
+        .or_else(|e| s.parse::<ReachKind>().map(Kind::Reach).map_err(|_| e.to_string()))
 }
 
 /// An inclusive range `A..B` (or one number `A`, meaning `A..A`).

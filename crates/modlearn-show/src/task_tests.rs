@@ -298,6 +298,12 @@ fn html_embeds_the_task_and_fills_every_mark() {
     assert_eq!(v["goal"], serde_json::json!([3, 3]));
     assert!(html.contains("id=\"chart\"") && html.contains("function taskPanel"));
     let html = render_html(&shape, &HtmlOptions::default());
+    for t in [&reach, &shape] {
+        let h = &t.header;
+        let bound = 48 * 1024 + 16 * t.steps.len() + 16 * (h.modules.len() + h.obstacles.len() + h.cells.targets.len());
+        let n = render_html(t, &HtmlOptions::default()).len();
+        assert!(n <= bound, "{n} bytes > {bound}");
+    }
     let v = json(&html);
     assert_eq!((v["task"].as_str(), v["success"].as_bool()), (Some("shape"), Some(false)));
     assert_eq!(v["targets"].as_array().unwrap().len(), 18);

@@ -269,8 +269,13 @@ impl CourseOptions {
 
     /// The columns of the default start shape of `modules` modules.
     pub fn robot_columns(&self) -> u32 {
-        default_dimensions(self.modules.max(1)).0.min(u32::MAX as usize) as u32
+        robot_columns(self.modules)
     }
+}
+
+/// The columns of the default start shape of `modules` modules.
+fn robot_columns(modules: usize) -> u32 {
+    default_dimensions(modules.max(1)).0.min(u32::MAX as usize) as u32
 }
 
 /// A uniform draw from an inclusive range.

@@ -35,16 +35,16 @@
 //! # Ok::<(), modlearn_sim::CourseError>(())
 //! ```
 
-use super::{CourseError, MAX_COURSE_HEIGHT, MAX_COURSE_WIDTH, check_range, draw};
+use super::{CourseError, MAX_COURSE_HEIGHT, MAX_COURSE_WIDTH, check_range, draw, robot_columns};
 use crate::config::WorldConfig;
 use crate::distance::StepDistances;
 use crate::geometry::Pos;
 use crate::motion::MotionModel;
+use crate::named_enum;
 use crate::random::{below, rng_from_seed};
-use crate::shape::{default_dimensions, default_shape};
+use crate::shape::default_shape;
 use crate::task::{TaskCells, TaskKind};
 use crate::world::World;
-use std::fmt;
 
 /// Where a reach course puts its goal.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -62,24 +62,13 @@ pub enum ReachKind {
     Flat,
 }
 
-impl ReachKind {
-    /// Every kind.
-    pub const ALL: [ReachKind; 5] =
-        [ReachKind::Mixed, ReachKind::Ledge, ReachKind::Step, ReachKind::Wall, ReachKind::Flat];
+named_enum!(ReachKind, "reach course kind", {
+    Mixed => "reach", Ledge => "reach-ledge", Step => "reach-step", Wall => "reach-wall", Flat => "reach-flat"
+});
 
+impl ReachKind {
     /// The kinds a mixed course draws from, in draw order.
     const DRAWN: [ReachKind; 4] = [ReachKind::Ledge, ReachKind::Step, ReachKind::Wall, ReachKind::Flat];
-
-    /// The command-line name.
-    pub const fn name(self) -> &'static str {
-        match self {
-            ReachKind::Mixed => "reach",
-            ReachKind::Ledge => "reach-ledge",
-            ReachKind::Step => "reach-step",
-            ReachKind::Wall => "reach-wall",
-            ReachKind::Flat => "reach-flat",
-        }
-    }
 
     /// What the goal stands on, for messages and the file's comment.
     fn what(self) -> &'static str {
@@ -99,19 +88,6 @@ impl ReachKind {
             ReachKind::Wall => ((0, 0), 3),
             ReachKind::Flat | ReachKind::Mixed => ((0, 0), 1),
         }
-    }
-}
-
-impl fmt::Display for ReachKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.pad(self.name())
-    }
-}
-
-impl std::str::FromStr for ReachKind {
-    type Err = CourseError;
-    fn from_str(s: &str) -> Result<ReachKind, CourseError> {
-        ReachKind::ALL.into_iter().find(|k| k.name() == s).ok_or_else(|| CourseError::UnknownKind(s.to_string()))
     }
 }
 
@@ -226,7 +202,7 @@ impl ReachOptions {
 
     /// The columns of the default start shape of `modules` modules.
     pub fn robot_columns(&self) -> u32 {
-        default_dimensions(self.modules.max(1)).0.min(u32::MAX as usize) as u32
+        robot_columns(self.modules)
     }
 }
 
@@ -327,10 +303,10 @@ impl ReachCourse {
             _ => String::new(),
         };
         let mut text = format!(
-            "// A generated {} course: the goal {} columns east of the robot and {} rows up, on {}{wall}\n// Made by: {}\ntask = reach\nturns = {}\nmodules = {}\n",
+            "// A generated {} course: the goal {} columns east of the robot and {} up, on {}{wall}\n// Made by: {}\ntask = reach\nturns = {}\nmodules = {}\n",
             self.options.kind,
             self.east(),
-            self.goal.y,
+            if self.goal.y == 1 { "1 row".to_string() } else { format!("{} rows", self.goal.y) },
             self.kind.what(),
             self.command(),
             self.options.turns,
@@ -395,7 +371,7 @@ mod tests {
     #[test]
     fn every_reach_course_parses_builds_and_reaches_its_goal_within_the_ranges() {
         let mut drawn = Vec::new();
-        for kind in ReachKind::ALL {
+        for &kind in ReachKind::ALL {
             for seed in 1..=30 {
                 let c = check_course(&ReachOptions { kind, ..ReachOptions::default() }, seed);
                 if kind == ReachKind::Mixed && seed <= 20 {
@@ -410,7 +386,7 @@ mod tests {
         for (modules, east, up) in
             [(4, (3, 4), (0, 1)), (25, (2, 20), (2, 5)), (1, (3, 3), (0, 0)), (9, (8, 15), (1, 3))]
         {
-            for kind in ReachKind::ALL {
+            for &kind in ReachKind::ALL {
                 let o = ReachOptions { kind, modules, east, up, turns: 50, ..ReachOptions::default() };
                 if o.validate().is_ok() {
                     (1..=10).for_each(|seed| drop(check_course(&o, seed)));
@@ -438,6 +414,6 @@ mod tests {
         assert!(
             (1..=20).all(|s| matches!(generate_reach_course(&o, s).unwrap().kind, ReachKind::Ledge | ReachKind::Step))
         );
-        assert!("reach-cliff".parse::<ReachKind>().unwrap_err().to_string().contains("reach-ledge"));
+        assert!("reach-cliff".parse::<ReachKind>().unwrap_err().to_string().contains("reach-ledge, reach-step"));
     }
 }
