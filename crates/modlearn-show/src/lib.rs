@@ -7,6 +7,11 @@
 //! does no file I/O: it reads trace text and returns strings and bytes, and
 //! its caller (the `modlearn show` command) writes them.
 //!
+//! Traces of a task (SPEC v3 section 13) carry its cells, and the pictures
+//! draw them: the goal of `reach`, the target cells of `shape`, the task's
+//! measure ([`Trace::task_measure`], [`Measure`]) and the success. A plain
+//! locomotion trace is drawn byte for byte as before tasks existed.
+//!
 //! ```
 //! use modlearn_show::{render_gif, render_html, render_svg, GifOptions, HtmlOptions, SvgOptions, Trace};
 //! use modlearn_sim::{default_shape, rng_from_seed, Pos, RandomController, World, WorldConfig};

@@ -58,6 +58,9 @@ impl Default for SvgOptions {
 /// Renders `trace` as an animated SVG: ground, obstacles, modules (ids
 /// optional), the centre of mass and its trail, and a turn counter, one frame
 /// per turn (sampled coarser to stay within `max_frames` and `max_bytes`).
+/// A task's trace adds its goal (a star), its target cells (outlined,
+/// filled while a module stands on one), its measure in the counter
+/// (`turn 3/80 · d = 5`) and, on the last frame, the success.
 ///
 /// Modules are `<rect>`s that move by a discrete `<animateTransform>` listing
 /// only the frames where they changed cell, in "unfallen" coordinates (the
