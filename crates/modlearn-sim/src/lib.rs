@@ -22,10 +22,12 @@
 mod board;
 mod config;
 mod course;
+mod distance;
 mod episode;
 mod geometry;
 mod lattice;
 pub mod limits;
+mod motion;
 mod picture;
 mod random;
 pub mod reference;
@@ -44,8 +46,10 @@ pub use config::{
     DEFAULT_TURNS, DecisionTiming, GroundMode, ModuleOrder, MotionModel, ObservationMode, UnknownValue, WorldConfig,
 };
 pub use course::{
-    Course, CourseError, CourseKind, CourseOptions, MAX_COURSE_HEIGHT, MAX_COURSE_WIDTH, generate_course,
+    Course, CourseError, CourseKind, CourseOptions, MAX_COURSE_HEIGHT, MAX_COURSE_WIDTH, ReachCourse, ReachKind,
+    ReachOptions, generate_course, generate_reach_course,
 };
+pub use distance::StepDistances;
 pub use episode::{
     ActionEvent, Controller, Decision, EpisodeOutcome, EpisodeSummary, Observer, RandomController, percent_of_t,
 };
